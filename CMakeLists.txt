@@ -1,0 +1,60 @@
+cmake_minimum_required(VERSION 3.25)
+project(viscodem VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "Header-only 2D DEM for viscoelastic granular composites")
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
+option(VISCODEM_BUILD_TESTS "Build the test suite" ${PROJECT_IS_TOP_LEVEL})
+option(VISCODEM_BUILD_EXAMPLES "Build the example programs" ${PROJECT_IS_TOP_LEVEL})
+option(VISCODEM_BUILD_BENCHMARKS "Build the benchmarks" ${PROJECT_IS_TOP_LEVEL})
+option(VISCODEM_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(Boost 1.74 REQUIRED)
+find_package(OpenMP COMPONENTS CXX)
+
+add_library(viscodem INTERFACE)
+add_library(viscodem::viscodem ALIAS viscodem)
+target_compile_features(viscodem INTERFACE cxx_std_20)
+target_link_libraries(viscodem INTERFACE Eigen3::Eigen Boost::headers)
+if(OpenMP_CXX_FOUND)
+  target_link_libraries(viscodem INTERFACE OpenMP::OpenMP_CXX)
+endif()
+file(GLOB_RECURSE VISCODEM_PUBLIC_HEADERS CONFIGURE_DEPENDS
+     ${PROJECT_SOURCE_DIR}/include/viscodem/*.hpp)
+# FILE_SET lets CMake check that every public header is installed with its folder layout.
+target_sources(viscodem INTERFACE
+  FILE_SET HEADERS BASE_DIRS ${PROJECT_SOURCE_DIR}/include FILES ${VISCODEM_PUBLIC_HEADERS})
+
+install(TARGETS viscodem EXPORT viscodemTargets FILE_SET HEADERS)
+install(EXPORT viscodemTargets NAMESPACE viscodem::
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/viscodem)
+configure_package_config_file(cmake/viscodemConfig.cmake.in
+  ${PROJECT_BINARY_DIR}/viscodemConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/viscodem)
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/viscodemConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion ARCH_INDEPENDENT)
+install(FILES ${PROJECT_BINARY_DIR}/viscodemConfig.cmake
+              ${PROJECT_BINARY_DIR}/viscodemConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/viscodem)
+
+if(VISCODEM_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# Targets of the project itself (tests, examples, benchmarks) share these warnings.
+add_library(viscodem_warnings INTERFACE)
+target_compile_options(viscodem_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow)
+
+if(VISCODEM_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(VISCODEM_BUILD_EXAMPLES)
+  add_subdirectory(examples)
+endif()
+if(VISCODEM_BUILD_BENCHMARKS)
+  add_subdirectory(benchmarks)
+endif()

@@ -1,0 +1,89 @@
+#pragma once
+// The ContactLaw concept: what the engine asks of a law, written down before any law.
+//
+// A law is a type with
+//   Params                    its parameters (one value per dispatch rule),
+//   State                     small, trivially copyable per-contact history (default = fresh),
+//   evaluate(params, state, kinematics) -> ContactResponse<State>
+//                             pure: the force now, the *next* state and the energy dissipated
+//                             this step; the engine commits next states after the force pass,
+//   stiffness(params)         the stiffest instantaneous path [N/m] (time step, servo gain),
+//   reach(params, r_i, r_j)   how far beyond touching the law acts [m] (0 for contact laws),
+//   validate(params)          throws input_error naming a bad parameter and its value.
+// Optionally: stored_energy(params, state, kinematics) [J] for energy balances.
+#include <concepts>
+#include <type_traits>
+
+namespace viscodem {
+
+/// Geometry and relative motion of one contact, in its own frame: n points from pebble i to
+/// pebble j (or to the wall), t = perp(n).
+struct ContactKinematics {
+    double overlap = 0.0;             ///< r_i + r_j - distance [m]; negative: a gap
+    double overlap_rate = 0.0;        ///< d(overlap)/dt = -(v_j - v_i).n at the contact [m/s]
+    double tangential_velocity = 0.0; ///< (v_j - v_i).t at the contact point [m/s]
+    double dt = 0.0;                  ///< time since the committed state [s] (0: setup evaluation)
+    double effective_mass = 0.0;      ///< m_i m_j / (m_i + m_j); against a wall m_i [kg]
+    double radius_i = 0.0;            ///< [m]
+    double radius_j = 0.0;            ///< [m]; 0 for a wall
+    double thickness = 1.0;           ///< out-of-plane thickness t [m]
+};
+
+/// What a law returns. normal_force > 0 pushes the pebbles apart; tangential_force is the force
+/// on pebble i along +t (pebble j gets the opposite), i.e. it resists the relative slip.
+template <class State>
+struct ContactResponse {
+    double normal_force = 0.0;     ///< [N]
+    double tangential_force = 0.0; ///< [N]
+    State state{};                 ///< the state to commit after this step
+    double dissipated = 0.0;       ///< energy dissipated this step [J], >= 0
+};
+
+namespace detail {
+template <class L>
+concept has_params_and_state = requires {
+    typename L::Params;
+    typename L::State;
+}
+&&std::is_trivially_copyable_v<typename L::State>&& std::default_initializable<typename L::State>;
+
+template <class L>
+concept has_evaluate = requires(const typename L::Params& p, const typename L::State& s,
+                                const ContactKinematics& k) {
+    { L::evaluate(p, s, k) } -> std::same_as<ContactResponse<typename L::State>>;
+};
+
+template <class L>
+concept has_stiffness_and_reach = requires(const typename L::Params& p, double r) {
+    { L::stiffness(p) } -> std::convertible_to<double>;
+    { L::reach(p, r, r) } -> std::convertible_to<double>;
+    L::validate(p);
+};
+} // namespace detail
+
+template <class L>
+concept ContactLaw = detail::has_params_and_state<L> && detail::has_evaluate<L> &&
+    detail::has_stiffness_and_reach<L>;
+
+template <class L>
+concept HasStoredEnergy = ContactLaw<L> &&
+    requires(const typename L::Params& p, const typename L::State& s, const ContactKinematics& k) {
+    { L::stored_energy(p, s, k) } -> std::convertible_to<double>;
+};
+
+/// Reads better than a wall of template errors when a law misses part of the concept.
+template <class L>
+constexpr bool check_contact_law() {
+    static_assert(detail::has_params_and_state<L>,
+                  "a contact law needs nested types Params and State, and State must be "
+                  "trivially copyable and default-constructible (a fresh contact)");
+    static_assert(detail::has_evaluate<L>,
+                  "a contact law needs static ContactResponse<State> evaluate(const Params&, "
+                  "const State&, const ContactKinematics&)");
+    static_assert(detail::has_stiffness_and_reach<L>,
+                  "a contact law needs static stiffness(const Params&), reach(const Params&, "
+                  "double, double) and validate(const Params&)");
+    return true;
+}
+
+} // namespace viscodem

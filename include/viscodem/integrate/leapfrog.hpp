@@ -1,0 +1,22 @@
+#pragma once
+// Time integrators act on bodies. Each provides step(engine, dt); the engine offers
+// compute_forces(commit, dt_since_commit), which refreshes pebbles, rebuilds neighbour lists when
+// needed, evaluates every contact and leaves the unbalanced force and torque in the bodies.
+#include "viscodem/integrate/body_motion.hpp"
+
+namespace viscodem {
+
+/// Central difference as in PFC: velocities live at half steps. The forces at x(n+1) see the
+/// velocity v(n+1/2) that carried the bodies there; then v(n+3/2) = v(n+1/2) + a(n+1) dt.
+/// Second order; one force evaluation per step. The given initial velocity is taken as v(1/2).
+struct Leapfrog {
+    static constexpr const char* name = "leapfrog";
+    template <class Engine>
+    void step(Engine& e, double dt) {
+        detail::drift(e.assembly(), dt);
+        e.compute_forces(true, dt);
+        detail::kick(e.assembly(), dt);
+    }
+};
+
+} // namespace viscodem

@@ -1,0 +1,25 @@
+#pragma once
+#include "viscodem/integrate/body_motion.hpp"
+
+namespace viscodem {
+
+/// Velocity Verlet (LAMMPS fix nve/sphere): half kick, drift, forces, half kick. Dashpots see the
+/// half-step velocity, so trajectories equal Leapfrog's after the first step; velocities are
+/// reported at whole steps (energies at the same instant as positions).
+struct VelocityVerlet {
+    static constexpr const char* name = "velocity Verlet";
+    bool primed = false;
+    template <class Engine>
+    void step(Engine& e, double dt) {
+        if (!primed) {
+            e.compute_forces(false, 0.0); // a(0) without advancing any history
+            primed = true;
+        }
+        detail::kick(e.assembly(), 0.5 * dt);
+        detail::drift(e.assembly(), dt);
+        e.compute_forces(true, dt);
+        detail::kick(e.assembly(), 0.5 * dt);
+    }
+};
+
+} // namespace viscodem

@@ -1,0 +1,909 @@
+#pragma once
+// The composition point: Simulation<Laws, Integrator, Boundary, Damping>.
+//
+// Data path of one step:
+//   boundary control sets wall velocities -> walls move -> integrator.step(engine):
+//     bodies move; compute_forces(): pebbles follow bodies, neighbour lists are rebuilt if the
+//     largest displacement exceeds half the skin, every candidate contact of every rule is
+//     evaluated into its own force slot and next state (evaluate), next states replace states
+//     (commit), slots are gathered per body, gravity and damping are added.
+// Each rule's contacts live in their own sorted arrays (pairs and pebble-wall contacts), so the
+// force loop of a law is a branch-free pass over contiguous memory. Threads split contacts and
+// bodies statically and never write to the same slot, so results do not depend on scheduling.
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <iostream>
+#include <limits>
+#include <ostream>
+#include <tuple>
+#include <type_traits>
+#include <utility>
+#include <vector>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+#include "viscodem/boundary/prescribed.hpp"
+#include "viscodem/contact/by_phase.hpp"
+#include "viscodem/contact/concepts.hpp"
+#include "viscodem/core/assembly.hpp"
+#include "viscodem/core/error.hpp"
+#include "viscodem/detect/broad_phase.hpp"
+#include "viscodem/integrate/damping.hpp"
+#include "viscodem/integrate/leapfrog.hpp"
+
+namespace viscodem {
+
+struct Settings {
+    double time_step = 0.0; ///< dt [s], required; refused above the critical time step
+    Vec2 gravity{};         ///< [m/s^2]
+    /// Verlet skin [m]; 0 picks 0.1 of the mean pebble diameter.
+    double skin = 0.0;
+    /// OpenMP threads; 0: the OpenMP default.
+    int threads = 0;
+    /// Largest overlap at the start, as a fraction of the smaller radius of the pair.
+    double max_initial_overlap = 0.1;
+    /// Where each run reports dt/dt_crit; nullptr: silent.
+    std::ostream* log = &std::clog;
+};
+
+/// Work and dissipation totals since construction [J].
+struct EnergyLedger {
+    double contact_dissipation = 0.0; ///< dashpots, sliders, viscous elements of all laws
+    double damping_dissipation = 0.0; ///< body (local) damping
+    double wall_work = 0.0;           ///< work done by the walls on the particles
+};
+
+/// Per-contact force slot: filled by the evaluate pass, read by the gather pass.
+struct ContactForce {
+    Vec2 force_on_i{};     ///< force on pebble i [N]; pebble j (or the wall) gets the opposite
+    double torque_i = 0.0; ///< torque on the body of i about its centroid [N m]
+    double torque_j = 0.0; ///< torque on the body of j [N m]
+};
+
+/// One rule's contacts: candidate pairs (within reach + skin) with their history, sorted.
+template <class Law>
+struct ContactList {
+    using State = typename Law::State;
+    typename Law::Params params{};
+    std::vector<std::uint32_t> i, j;                    ///< pebble pairs, i < j, sorted by (i, j)
+    std::vector<State> state, next;                     ///< committed and next history
+    std::vector<std::uint32_t> wall_pebble, wall_index; ///< pebble-wall pairs, sorted
+    std::vector<State> wall_state, wall_next;
+    std::size_t offset = 0;  ///< first slot of this rule in the engine's pair force array
+    std::size_t active = 0;  ///< contacts within reach at the last evaluation (pairs + walls)
+    double dissipated = 0.0; ///< energy dissipated by this rule since construction [J]
+};
+
+/// What for_each_contact shows of one active contact.
+struct ContactView {
+    std::size_t rule = 0;
+    std::uint32_t i = 0; ///< pebble
+    std::uint32_t j = 0; ///< other pebble, or the wall index when is_wall
+    bool is_wall = false;
+    Vec2 point{};         ///< contact point [m]
+    Vec2 normal{};        ///< unit normal from i to j (or the wall)
+    Vec2 branch{};        ///< centre of i to centre of j (or to the contact point) [m]
+    double overlap = 0.0; ///< [m], negative across a gap
+    Vec2 force_on_i{};    ///< [N]
+};
+
+namespace detail {
+template <class Tuple>
+struct contact_lists;
+template <class... R>
+struct contact_lists<std::tuple<R...>> {
+    using type = std::tuple<ContactList<typename R::law>...>;
+};
+
+template <class Obs, class Sim>
+void observer_begin(Obs& o, const Sim& s, std::size_t steps) {
+    if constexpr (requires { o.begin(s, steps); }) o.begin(s, steps);
+}
+template <class Obs, class Sim>
+void observer_end(Obs& o, const Sim& s) {
+    if constexpr (requires { o.end(s); }) o.end(s);
+}
+inline std::uint64_t pair_key(std::uint32_t a, std::uint32_t b) {
+    return (std::uint64_t(a) << 32) | b;
+}
+} // namespace detail
+
+template <class Laws, class Integrator = Leapfrog, class Boundary = PrescribedWalls,
+          class Damping = NoDamping>
+class Simulation {
+public:
+    using law_set = law_set_t<Laws>;
+    using rules = typename law_set::rules;
+    using params_type = typename law_set::params_type;
+    static constexpr std::size_t rule_count = law_set::size;
+    template <std::size_t R>
+    using law_t = typename std::tuple_element_t<R, rules>::law;
+
+    Simulation(Assembly assembly, params_type params, Settings settings, Integrator integrator = {},
+               Boundary boundary = {}, Damping damping = {})
+        : a_(std::move(assembly)), settings_(settings), integrator_(std::move(integrator)),
+          boundary_(std::move(boundary)), damping_(std::move(damping)) {
+        require_positive("time_step [s]", settings_.time_step);
+        require_finite("gravity x [m/s^2]", settings_.gravity.x);
+        require_finite("gravity y [m/s^2]", settings_.gravity.y);
+        require_non_negative("skin [m]", settings_.skin);
+        require_non_negative("max_initial_overlap", settings_.max_initial_overlap);
+        require(settings_.threads >= 0, "threads must be >= 0");
+        require_positive("thickness [m]", a_.thickness);
+        if constexpr (requires { damping_.validate(); }) damping_.validate();
+        for (const auto& w : a_.walls) w.validate();
+        a_.finalise();
+        for_each_rule([&](auto r) {
+            constexpr std::size_t R = decltype(r)::value;
+            std::get<R>(lists_).params = std::get<R>(params);
+            law_t<R>::validate(std::get<R>(params));
+        });
+#ifdef _OPENMP
+        threads_ = settings_.threads > 0 ? settings_.threads : omp_get_max_threads();
+#else
+        threads_ = 1;
+#endif
+        check_phase_coverage();
+        if (settings_.skin == 0.0) {
+            double mean = 0.0;
+            for (double r : a_.pebble_radius) mean += r;
+            skin_ = a_.pebble_count() ? 0.2 * mean / double(a_.pebble_count()) : 0.0;
+        } else {
+            skin_ = settings_.skin;
+        }
+        rebuild();
+        check_initial_overlaps();
+        dt_crit_ = critical_time_step();
+        refuse_supercritical();
+    }
+
+    // ---- running -------------------------------------------------------------------------
+
+    void step() {
+        const StepInfo info{time_, settings_.time_step, a_.thickness, step_};
+        boundary_(a_.walls, info);
+        for (auto& w : a_.walls) {
+            const Vec2 dx = settings_.time_step * w.velocity;
+            w.a += dx;
+            w.b += dx;
+            w.displacement += dx;
+        }
+        integrator_.step(*this, settings_.time_step);
+        time_ += settings_.time_step;
+        ++step_;
+        if ((step_ & 63u) == 0) check_finite();
+    }
+
+    /// Runs `steps` steps; each observer is called after every step as obs(sim), and, where it
+    /// has them, obs.begin(sim, steps) and obs.end(sim).
+    template <class... Obs>
+    void run(std::size_t steps, Obs&&... obs) {
+        begin_run(steps);
+        (detail::observer_begin(obs, *this, steps), ...);
+        for (std::size_t s = 0; s < steps; ++s) {
+            step();
+            (obs(*this), ...);
+        }
+        (detail::observer_end(obs, *this), ...);
+    }
+
+    /// Steps until stop(sim) is true (checked after each step) or max_steps; returns the count.
+    template <class Stop, class... Obs>
+    std::size_t run_until(Stop&& stop, std::size_t max_steps, Obs&&... obs) {
+        begin_run(max_steps);
+        (detail::observer_begin(obs, *this, max_steps), ...);
+        std::size_t s = 0;
+        while (s < max_steps) {
+            step();
+            ++s;
+            (obs(*this), ...);
+            if (stop(*this)) break;
+        }
+        (detail::observer_end(obs, *this), ...);
+        return s;
+    }
+
+    // ---- the engine interface integrators use ---------------------------------------------
+
+    Assembly& assembly() {
+        return a_;
+    }
+    const Assembly& assembly() const {
+        return a_;
+    }
+
+    /// Evaluates every contact with `dt` since the committed state; commits the new states
+    /// (and books the energy) only when `commit`. Leaves the unbalanced loads in the bodies.
+    void compute_forces(bool commit, double dt) {
+        a_.update_pebbles();
+        if (needs_rebuild()) rebuild();
+        double dissipated = 0.0;
+        if (a_.domain.any_periodic())
+            for_each_rule([&](auto r) {
+                dissipated += evaluate_pairs<decltype(r)::value, true>(commit, dt);
+            });
+        else
+            for_each_rule([&](auto r) {
+                dissipated += evaluate_pairs<decltype(r)::value, false>(commit, dt);
+            });
+        gather();
+        for (auto& w : a_.walls) {
+            w.force = {};
+            w.contact_stiffness = 0.0;
+            w.contact_count = 0;
+        }
+        double wall_power = 0.0;
+        for_each_rule([&](auto r) {
+            dissipated += evaluate_walls<decltype(r)::value>(commit, dt, wall_power);
+        });
+        const Vec2 g = settings_.gravity;
+        if (g != Vec2{})
+            for (std::size_t b = 0; b < a_.body_count(); ++b)
+                if (!a_.is_kinematic(b)) a_.body_force[b] += a_.body_mass[b] * g;
+        const double damped = damping_.apply(a_, dt);
+        if (commit) {
+            ledger_.contact_dissipation += dissipated;
+            ledger_.damping_dissipation += damped;
+            ledger_.wall_work += wall_power * dt;
+            for (auto& w : a_.walls) w.work -= dot(w.force, w.velocity) * dt;
+        }
+    }
+
+    // ---- what a run shows -----------------------------------------------------------------
+
+    double time() const {
+        return time_;
+    }
+    std::size_t step_count() const {
+        return step_;
+    }
+    double time_step() const {
+        return settings_.time_step;
+    }
+    const Settings& settings() const {
+        return settings_;
+    }
+    double skin() const {
+        return skin_;
+    }
+    int threads() const {
+        return threads_;
+    }
+    std::size_t neighbour_builds() const {
+        return builds_;
+    }
+    const EnergyLedger& energy_ledger() const {
+        return ledger_;
+    }
+    Integrator& integrator() {
+        return integrator_;
+    }
+    Boundary& boundary() {
+        return boundary_;
+    }
+    const Boundary& boundary() const {
+        return boundary_;
+    }
+    Damping& damping() {
+        return damping_;
+    }
+
+    template <std::size_t R>
+    const ContactList<law_t<R>>& contacts() const {
+        return std::get<R>(lists_);
+    }
+    template <std::size_t R>
+    typename law_t<R>::Params& params() {
+        return std::get<R>(lists_).params;
+    }
+
+    /// Contacts within reach at the last evaluation, all rules.
+    std::size_t active_contacts() const {
+        std::size_t n = 0;
+        for_each_rule([&](auto r) { n += std::get<decltype(r)::value>(lists_).active; });
+        return n;
+    }
+    /// Active contacts of rule R at the last evaluation.
+    template <std::size_t R>
+    std::size_t active_contacts() const {
+        return std::get<R>(lists_).active;
+    }
+
+    /// Forces a neighbour-list rebuild at the next force evaluation (histories are kept).
+    void force_rebuild() {
+        rebuild_requested_ = true;
+    }
+
+    /// Per body: sqrt(m / K_t) and sqrt(I / K_r), K_t the sum of the stiffness of its contacts
+    /// (law.stiffness, the Maxwell spring for Burgers), K_r the sum of k |arm|^2. A body without
+    /// contacts counts one contact of the stiffest law its phases can meet. sqrt(m/k) is half the
+    /// exact stability limit 2 sqrt(m/k) of one mass on one spring.
+    double critical_time_step() const {
+        const std::size_t nb = a_.body_count();
+        std::vector<double> kt(nb, 0.0), kr(nb, 0.0);
+        for_each_contact([&](const ContactView& c) {
+            const double k = stiffness_of(c.rule);
+            const auto bi = a_.pebble_body[c.i];
+            const Vec2 arm_i = c.point - (a_.pebble_position[c.i] - a_.pebble_offset[c.i]);
+            kt[bi] += k;
+            kr[bi] += k * squared_norm(a_.domain.minimum_image(arm_i));
+            if (!c.is_wall) {
+                const auto bj = a_.pebble_body[c.j];
+                const Vec2 arm_j = c.point - (a_.pebble_position[c.j] - a_.pebble_offset[c.j]);
+                kt[bj] += k;
+                kr[bj] += k * squared_norm(a_.domain.minimum_image(arm_j));
+            }
+        });
+        double dt = std::numeric_limits<double>::infinity();
+        for (std::size_t b = 0; b < nb; ++b) {
+            if (a_.is_kinematic(b)) continue;
+            if (kt[b] == 0.0) {
+                double k = 0.0, arm = 0.0;
+                for (auto p = a_.body_first_pebble[b];
+                     p < a_.body_first_pebble[b] + a_.body_pebble_count[b]; ++p) {
+                    k = std::max(k, phase_stiffness_[a_.pebble_phase[p]]);
+                    arm = std::max(arm, norm(a_.pebble_local[p]) + a_.pebble_radius[p]);
+                }
+                kt[b] = k;
+                kr[b] = k * arm * arm;
+            }
+            if (kt[b] > 0.0) dt = std::min(dt, std::sqrt(a_.body_mass[b] / kt[b]));
+            if (kr[b] > 0.0) dt = std::min(dt, std::sqrt(a_.body_inertia[b] / kr[b]));
+        }
+        return dt;
+    }
+
+    /// Visits every contact within reach, recomputing its geometry from the current positions.
+    template <class F>
+    void for_each_contact(F&& f) const {
+        for_each_rule([&](auto r) {
+            constexpr std::size_t R = decltype(r)::value;
+            const auto& L = std::get<R>(lists_);
+            for (std::size_t k = 0; k < L.i.size(); ++k) {
+                const auto i = L.i[k], j = L.j[k];
+                const Vec2 d =
+                    a_.domain.minimum_image(a_.pebble_position[j] - a_.pebble_position[i]);
+                const double ri = a_.pebble_radius[i], rj = a_.pebble_radius[j];
+                const double lim = ri + rj + law_t<R>::reach(L.params, ri, rj);
+                if (squared_norm(d) >= lim * lim) continue;
+                const double dist = norm(d);
+                const Vec2 n = dist > 0.0 ? d / dist : Vec2{1.0, 0.0};
+                const double overlap = ri + rj - dist;
+                f(ContactView{R, i, j, false, a_.pebble_position[i] + (ri - 0.5 * overlap) * n, n,
+                              d, overlap, pair_forces_[L.offset + k].force_on_i});
+            }
+            for (std::size_t k = 0; k < L.wall_pebble.size(); ++k) {
+                const auto p = L.wall_pebble[k];
+                const Wall& w = a_.walls[L.wall_index[k]];
+                const Vec2 x = a_.pebble_position[p];
+                const Vec2 d = closest_point_on_segment(w.a, w.b, x) - x;
+                const double r = a_.pebble_radius[p];
+                const double lim = r + law_t<R>::reach(L.params, r, 0.0);
+                if (squared_norm(d) >= lim * lim) continue;
+                const double dist = norm(d);
+                const Vec2 n = dist > 0.0 ? d / dist : Vec2{1.0, 0.0};
+                const double overlap = r - dist;
+                const Vec2 point = x + (r - 0.5 * overlap) * n;
+                f(ContactView{R, p, L.wall_index[k], true, point, n, point - x, overlap,
+                              wall_forces_[wall_offset(R) + k].force_on_i});
+            }
+        });
+    }
+
+    /// Elastic energy held by the contacts (laws that define stored_energy) [J].
+    double stored_energy() const {
+        double e = 0.0;
+        for_each_rule([&](auto r) {
+            constexpr std::size_t R = decltype(r)::value;
+            using Law = law_t<R>;
+            if constexpr (HasStoredEnergy<Law>) {
+                const auto& L = std::get<R>(lists_);
+                std::size_t k_pair = 0, k_wall = 0;
+                (void)k_pair;
+                (void)k_wall;
+                for (std::size_t k = 0; k < L.i.size(); ++k) {
+                    ContactKinematics kin;
+                    if (!pair_kinematics(L.i[k], L.j[k],
+                                         Law::reach(L.params, a_.pebble_radius[L.i[k]],
+                                                    a_.pebble_radius[L.j[k]]),
+                                         kin))
+                        continue;
+                    e += Law::stored_energy(L.params, L.state[k], kin);
+                }
+                for (std::size_t k = 0; k < L.wall_pebble.size(); ++k) {
+                    const auto p = L.wall_pebble[k];
+                    const Wall& w = a_.walls[L.wall_index[k]];
+                    const Vec2 x = a_.pebble_position[p];
+                    const double dist = norm(closest_point_on_segment(w.a, w.b, x) - x);
+                    ContactKinematics kin;
+                    kin.overlap = a_.pebble_radius[p] - dist;
+                    kin.radius_i = a_.pebble_radius[p];
+                    kin.thickness = a_.thickness;
+                    kin.effective_mass = a_.body_mass[a_.pebble_body[p]];
+                    if (kin.overlap <= -Law::reach(L.params, kin.radius_i, 0.0)) continue;
+                    e += Law::stored_energy(L.params, L.wall_state[k], kin);
+                }
+            }
+        });
+        return e;
+    }
+
+    /// -sum m g.x over dynamic bodies [J] (meaningless across a periodic wrap along g).
+    double gravitational_potential() const {
+        double e = 0.0;
+        for (std::size_t b = 0; b < a_.body_count(); ++b)
+            if (!a_.is_kinematic(b))
+                e -= a_.body_mass[b] * dot(settings_.gravity, a_.body_position[b]);
+        return e;
+    }
+
+private:
+    template <class F>
+    static void for_each_rule(F&& f) {
+        [&]<std::size_t... R>(std::index_sequence<R...>) {
+            (f(std::integral_constant<std::size_t, R>{}), ...);
+        }
+        (std::make_index_sequence<rule_count>{});
+    }
+
+    double stiffness_of(std::size_t rule) const {
+        double k = 0.0;
+        for_each_rule([&](auto r) {
+            constexpr std::size_t R = decltype(r)::value;
+            if (R == rule) k = law_t<R>::stiffness(std::get<R>(lists_).params);
+        });
+        return k;
+    }
+
+    std::size_t wall_offset(std::size_t rule) const {
+        return wall_offsets_[rule];
+    }
+
+    double effective_mass(std::uint32_t bi, std::uint32_t bj) const {
+        const double inv = a_.body_inv_mass[bi] + a_.body_inv_mass[bj];
+        if (inv > 0.0) return 1.0 / inv;
+        const double mi = a_.body_mass[bi], mj = a_.body_mass[bj];
+        return mi * mj / (mi + mj);
+    }
+
+    bool pair_kinematics(std::uint32_t i, std::uint32_t j, double reach,
+                         ContactKinematics& kin) const {
+        const Vec2 d = a_.domain.minimum_image(a_.pebble_position[j] - a_.pebble_position[i]);
+        const double ri = a_.pebble_radius[i], rj = a_.pebble_radius[j];
+        const double lim = ri + rj + reach;
+        if (squared_norm(d) >= lim * lim) return false;
+        kin.overlap = ri + rj - norm(d);
+        kin.radius_i = ri;
+        kin.radius_j = rj;
+        kin.thickness = a_.thickness;
+        kin.effective_mass = effective_mass(a_.pebble_body[i], a_.pebble_body[j]);
+        return true;
+    }
+
+    template <std::size_t R, bool Periodic>
+    double evaluate_pairs(bool commit, double dt) {
+        using Law = law_t<R>;
+        using State = typename Law::State;
+        auto& L = std::get<R>(lists_);
+        const auto& P = L.params;
+        const std::size_t n = L.i.size();
+        const std::uint32_t* ci = L.i.data();
+        const std::uint32_t* cj = L.j.data();
+        const State* state = L.state.data();
+        State* next = L.next.data();
+        ContactForce* out = pair_forces_.data() + L.offset;
+        const Vec2* pos = a_.pebble_position.data();
+        const Vec2* off = a_.pebble_offset.data();
+        const double* rad = a_.pebble_radius.data();
+        const std::uint32_t* body = a_.pebble_body.data();
+        const Vec2* vel = a_.body_velocity.data();
+        const double* omega = a_.body_angular_velocity.data();
+        const double thickness = a_.thickness;
+        const Domain domain = a_.domain;
+        std::array<double, 256> part_e{};
+        std::array<std::size_t, 256> part_n{};
+        const int nt = std::min(threads_, 256);
+#pragma omp parallel num_threads(nt) if (n > 2048 && nt > 1)
+        {
+#ifdef _OPENMP
+            const int tid = omp_get_thread_num(), nth = omp_get_num_threads();
+#else
+            const int tid = 0, nth = 1;
+#endif
+            const std::size_t begin = n * std::size_t(tid) / std::size_t(nth);
+            const std::size_t end = n * std::size_t(tid + 1) / std::size_t(nth);
+            double e = 0.0;
+            std::size_t active = 0;
+            for (std::size_t k = begin; k < end; ++k) {
+                const std::uint32_t i = ci[k], j = cj[k];
+                Vec2 d = pos[j] - pos[i];
+                if constexpr (Periodic) d = domain.minimum_image(d);
+                const double ri = rad[i], rj = rad[j];
+                const double lim = ri + rj + Law::reach(P, ri, rj);
+                const double dist2 = squared_norm(d);
+                if (dist2 >= lim * lim) {
+                    next[k] = State{};
+                    out[k] = ContactForce{};
+                    continue;
+                }
+                const double dist = std::sqrt(dist2);
+                const Vec2 nrm = dist > 0.0 ? d / dist : Vec2{1.0, 0.0};
+                const Vec2 tan = perp(nrm);
+                const double overlap = ri + rj - dist;
+                const std::uint32_t bi = body[i], bj = body[j];
+                const Vec2 arm_i = off[i] + (ri - 0.5 * overlap) * nrm;
+                const Vec2 arm_j = off[j] - (rj - 0.5 * overlap) * nrm;
+                const Vec2 vrel =
+                    (vel[bj] + cross(omega[bj], arm_j)) - (vel[bi] + cross(omega[bi], arm_i));
+                ContactKinematics kin;
+                kin.overlap = overlap;
+                kin.overlap_rate = -dot(vrel, nrm);
+                kin.tangential_velocity = dot(vrel, tan);
+                kin.dt = dt;
+                kin.effective_mass = effective_mass(bi, bj);
+                kin.radius_i = ri;
+                kin.radius_j = rj;
+                kin.thickness = thickness;
+                const ContactResponse<State> res = Law::evaluate(P, state[k], kin);
+                next[k] = res.state;
+                const Vec2 f = res.tangential_force * tan - res.normal_force * nrm;
+                out[k] = ContactForce{f, cross(arm_i, f), -cross(arm_j, f)};
+                e += res.dissipated;
+                ++active;
+            }
+            part_e[tid] = e;
+            part_n[tid] = active;
+        }
+        double e = 0.0;
+        std::size_t active = 0;
+        for (int t = 0; t < nt; ++t) {
+            e += part_e[t];
+            active += part_n[t];
+        }
+        L.active = active;
+        if (commit) {
+            L.state.swap(L.next);
+            L.dissipated += e;
+        }
+        return e;
+    }
+
+    template <std::size_t R>
+    double evaluate_walls(bool commit, double dt, double& wall_power) {
+        using Law = law_t<R>;
+        using State = typename Law::State;
+        auto& L = std::get<R>(lists_);
+        const auto& P = L.params;
+        double e = 0.0;
+        std::size_t active = 0;
+        ContactForce* out = wall_forces_.data() + wall_offset(R);
+        for (std::size_t k = 0; k < L.wall_pebble.size(); ++k) {
+            const auto p = L.wall_pebble[k];
+            Wall& w = a_.walls[L.wall_index[k]];
+            const Vec2 x = a_.pebble_position[p];
+            const Vec2 d = closest_point_on_segment(w.a, w.b, x) - x;
+            const double r = a_.pebble_radius[p];
+            const double lim = r + Law::reach(P, r, 0.0);
+            const double dist2 = squared_norm(d);
+            if (dist2 >= lim * lim) {
+                L.wall_next[k] = State{};
+                out[k] = ContactForce{};
+                continue;
+            }
+            const double dist = std::sqrt(dist2);
+            const Vec2 nrm = dist > 0.0 ? d / dist : Vec2{1.0, 0.0};
+            const Vec2 tan = perp(nrm);
+            const double overlap = r - dist;
+            const auto b = a_.pebble_body[p];
+            const Vec2 arm = a_.pebble_offset[p] + (r - 0.5 * overlap) * nrm;
+            const Vec2 vrel =
+                w.velocity - (a_.body_velocity[b] + cross(a_.body_angular_velocity[b], arm));
+            ContactKinematics kin;
+            kin.overlap = overlap;
+            kin.overlap_rate = -dot(vrel, nrm);
+            kin.tangential_velocity = dot(vrel, tan);
+            kin.dt = dt;
+            kin.effective_mass = a_.body_mass[b];
+            kin.radius_i = r;
+            kin.radius_j = 0.0;
+            kin.thickness = a_.thickness;
+            const ContactResponse<State> res = Law::evaluate(P, L.wall_state[k], kin);
+            L.wall_next[k] = res.state;
+            const Vec2 f = res.tangential_force * tan - res.normal_force * nrm;
+            out[k] = ContactForce{f, cross(arm, f), 0.0};
+            a_.body_force[b] += f;
+            a_.body_torque[b] += cross(arm, f);
+            w.force -= f;
+            w.contact_stiffness += Law::stiffness(P);
+            ++w.contact_count;
+            wall_power += dot(f, w.velocity);
+            e += res.dissipated;
+            ++active;
+        }
+        L.active += active;
+        if (commit) {
+            L.wall_state.swap(L.wall_next);
+            L.dissipated += e;
+        }
+        return e;
+    }
+
+    void gather() {
+        const std::size_t nb = a_.body_count();
+        const ContactForce* rec = pair_forces_.data();
+        const std::uint32_t* start = gather_start_.data();
+        const std::uint32_t* entry = gather_entry_.data();
+        Vec2* force = a_.body_force.data();
+        double* torque = a_.body_torque.data();
+#pragma omp parallel for schedule(static) num_threads(threads_) if (nb > 4096 && threads_ > 1)
+        for (std::size_t b = 0; b < nb; ++b) {
+            Vec2 f{};
+            double t = 0.0;
+            for (std::uint32_t e = start[b]; e < start[b + 1]; ++e) {
+                const std::uint32_t slot = entry[e] >> 1;
+                if (entry[e] & 1u) {
+                    f -= rec[slot].force_on_i;
+                    t += rec[slot].torque_j;
+                } else {
+                    f += rec[slot].force_on_i;
+                    t += rec[slot].torque_i;
+                }
+            }
+            force[b] = f;
+            torque[b] = t;
+        }
+    }
+
+    bool needs_rebuild() const {
+        if (rebuild_requested_) return true;
+        const double lim2 = 0.25 * skin_ * skin_;
+        const std::size_t n = a_.pebble_count();
+        const Vec2* pos = a_.pebble_position.data();
+        const Vec2* ref = reference_.data();
+        double worst = 0.0;
+        if (a_.domain.any_periodic()) {
+            for (std::size_t p = 0; p < n; ++p)
+                worst = std::max(worst, squared_norm(a_.domain.minimum_image(pos[p] - ref[p])));
+        } else {
+            for (std::size_t p = 0; p < n; ++p)
+                worst = std::max(worst, squared_norm(pos[p] - ref[p]));
+        }
+        if (worst > lim2) return true;
+        for (std::size_t w = 0; w < a_.walls.size(); ++w)
+            if (squared_norm(a_.walls[w].displacement - wall_reference_[w]) > lim2) return true;
+        return false;
+    }
+
+    template <class Law>
+    static void
+    merge_history(const std::vector<std::uint32_t>& oi, const std::vector<std::uint32_t>& oj,
+                  const std::vector<typename Law::State>& os, const std::vector<std::uint32_t>& ni,
+                  const std::vector<std::uint32_t>& nj, std::vector<typename Law::State>& ns) {
+        ns.assign(ni.size(), typename Law::State{});
+        std::size_t o = 0;
+        for (std::size_t k = 0; k < ni.size(); ++k) {
+            const auto key = detail::pair_key(ni[k], nj[k]);
+            while (o < oi.size() && detail::pair_key(oi[o], oj[o]) < key) ++o;
+            if (o < oi.size() && detail::pair_key(oi[o], oj[o]) == key) ns[k] = os[o];
+        }
+    }
+
+    void rebuild() {
+        rebuild_requested_ = false;
+        if (a_.domain.any_periodic()) {
+            for (auto& x : a_.body_position) x = a_.domain.wrap(x);
+            a_.update_pebbles();
+        }
+        // The widest reach any rule may have, for the grid.
+        double r_max = 0.0;
+        for (double r : a_.pebble_radius) r_max = std::max(r_max, r);
+        double reach_max = 0.0;
+        for_each_rule([&](auto r) {
+            constexpr std::size_t R = decltype(r)::value;
+            reach_max =
+                std::max(reach_max, law_t<R>::reach(std::get<R>(lists_).params, r_max, r_max));
+            reach_max =
+                std::max(reach_max, law_t<R>::reach(std::get<R>(lists_).params, r_max, 0.0));
+        });
+        grid_.find_pairs(a_.pebble_position, a_.pebble_radius, a_.pebble_body, a_.domain,
+                         reach_max + skin_, pairs_);
+        find_wall_pairs(a_.pebble_position, a_.pebble_radius, a_.walls, reach_max + skin_,
+                        wall_pairs_);
+
+        // Classify by rule; keep each rule's own cut-off (its reach + skin).
+        pair_rule_.resize(pairs_.size());
+        for (std::size_t k = 0; k < pairs_.size(); ++k)
+            pair_rule_[k] = law_set::table[a_.pebble_phase[pairs_[k].i] * phase::max_phases +
+                                           a_.pebble_phase[pairs_[k].j]];
+        wall_rule_.resize(wall_pairs_.size());
+        for (std::size_t k = 0; k < wall_pairs_.size(); ++k)
+            wall_rule_[k] =
+                law_set::table[a_.pebble_phase[wall_pairs_[k].pebble] * phase::max_phases +
+                               a_.walls[wall_pairs_[k].wall].phase];
+        std::size_t pair_total = 0, wall_total = 0;
+        for_each_rule([&](auto r) {
+            constexpr std::size_t R = decltype(r)::value;
+            using Law = law_t<R>;
+            auto& L = std::get<R>(lists_);
+            std::vector<std::uint32_t> ni, nj;
+            for (std::size_t k = 0; k < pairs_.size(); ++k) {
+                if (pair_rule_[k] != int(R)) continue;
+                const auto i = pairs_[k].i, j = pairs_[k].j;
+                const double cut = a_.pebble_radius[i] + a_.pebble_radius[j] +
+                                   Law::reach(L.params, a_.pebble_radius[i], a_.pebble_radius[j]) +
+                                   skin_;
+                const Vec2 d =
+                    a_.domain.minimum_image(a_.pebble_position[j] - a_.pebble_position[i]);
+                if (squared_norm(d) < cut * cut) {
+                    ni.push_back(i);
+                    nj.push_back(j);
+                }
+            }
+            merge_history<Law>(L.i, L.j, L.state, ni, nj, L.next);
+            L.i.swap(ni);
+            L.j.swap(nj);
+            L.state.swap(L.next);
+            L.next.resize(L.i.size());
+            L.offset = pair_total;
+            pair_total += L.i.size();
+
+            std::vector<std::uint32_t> wp, ww;
+            for (std::size_t k = 0; k < wall_pairs_.size(); ++k) {
+                if (wall_rule_[k] != int(R)) continue;
+                const auto p = wall_pairs_[k].pebble;
+                const Wall& w = a_.walls[wall_pairs_[k].wall];
+                const double cut =
+                    a_.pebble_radius[p] + Law::reach(L.params, a_.pebble_radius[p], 0.0) + skin_;
+                if (squared_norm(closest_point_on_segment(w.a, w.b, a_.pebble_position[p]) -
+                                 a_.pebble_position[p]) < cut * cut) {
+                    wp.push_back(p);
+                    ww.push_back(wall_pairs_[k].wall);
+                }
+            }
+            merge_history<Law>(L.wall_pebble, L.wall_index, L.wall_state, wp, ww, L.wall_next);
+            L.wall_pebble.swap(wp);
+            L.wall_index.swap(ww);
+            L.wall_state.swap(L.wall_next);
+            L.wall_next.resize(L.wall_pebble.size());
+            wall_offsets_[R] = wall_total;
+            wall_total += L.wall_pebble.size();
+        });
+        pair_forces_.assign(pair_total, ContactForce{});
+        wall_forces_.assign(wall_total, ContactForce{});
+
+        // Body -> force slots (CSR), in slot order so the gather streams.
+        const std::size_t nb = a_.body_count();
+        gather_start_.assign(nb + 1, 0);
+        for_each_rule([&](auto r) {
+            const auto& L = std::get<decltype(r)::value>(lists_);
+            for (std::size_t k = 0; k < L.i.size(); ++k) {
+                ++gather_start_[a_.pebble_body[L.i[k]] + 1];
+                ++gather_start_[a_.pebble_body[L.j[k]] + 1];
+            }
+        });
+        for (std::size_t b = 0; b < nb; ++b) gather_start_[b + 1] += gather_start_[b];
+        gather_entry_.resize(gather_start_[nb]);
+        std::vector<std::uint32_t> fill(gather_start_.begin(), gather_start_.end() - 1);
+        for_each_rule([&](auto r) {
+            const auto& L = std::get<decltype(r)::value>(lists_);
+            for (std::size_t k = 0; k < L.i.size(); ++k) {
+                const auto slot = static_cast<std::uint32_t>(L.offset + k);
+                gather_entry_[fill[a_.pebble_body[L.i[k]]]++] = slot << 1;
+                gather_entry_[fill[a_.pebble_body[L.j[k]]]++] = (slot << 1) | 1u;
+            }
+        });
+
+        reference_ = a_.pebble_position;
+        wall_reference_.resize(a_.walls.size());
+        for (std::size_t w = 0; w < a_.walls.size(); ++w)
+            wall_reference_[w] = a_.walls[w].displacement;
+        ++builds_;
+    }
+
+    void check_phase_coverage() {
+        std::array<bool, phase::max_phases> present{};
+        for (auto p : a_.pebble_phase) {
+            if (p >= phase::max_phases)
+                throw input_error(detail::concat("pebble phase id ", int(p), " is not below ",
+                                                 phase::max_phases));
+            present[p] = true;
+        }
+        std::array<bool, phase::max_phases> wall_present{};
+        for (const auto& w : a_.walls) {
+            if (w.phase >= phase::max_phases)
+                throw input_error(detail::concat("wall phase id ", int(w.phase), " is not below ",
+                                                 phase::max_phases));
+            wall_present[w.phase] = true;
+        }
+        for (int x = 0; x < phase::max_phases; ++x)
+            for (int y = 0; y < phase::max_phases; ++y) {
+                const bool used = (present[x] && present[y]) || (present[x] && wall_present[y]);
+                if (used && law_set::table[x * phase::max_phases + y] < 0)
+                    throw input_error(detail::concat("no contact rule covers the phase pair (",
+                                                     phase::name(PhaseId(x)), " ", x, ", ",
+                                                     phase::name(PhaseId(y)), " ", y, ")"));
+            }
+        for (int x = 0; x < phase::max_phases; ++x) {
+            double k = 0.0;
+            for (int y = 0; y < phase::max_phases; ++y) {
+                const int r = law_set::table[x * phase::max_phases + y];
+                if (r >= 0 && (present[y] || wall_present[y]))
+                    k = std::max(k, stiffness_of(std::size_t(r)));
+            }
+            phase_stiffness_[x] = k;
+        }
+    }
+
+    void check_initial_overlaps() const {
+        for_each_contact([&](const ContactView& c) {
+            const double r = c.is_wall ? a_.pebble_radius[c.i]
+                                       : std::min(a_.pebble_radius[c.i], a_.pebble_radius[c.j]);
+            if (c.overlap > settings_.max_initial_overlap * r)
+                throw input_error(detail::concat(
+                    "initial overlap of pebble ", c.i, c.is_wall ? " with wall " : " with pebble ",
+                    c.j, " is ", c.overlap, " m = ", c.overlap / r,
+                    " of the smaller radius, above max_initial_overlap = ",
+                    settings_.max_initial_overlap));
+        });
+    }
+
+    void refuse_supercritical() const {
+        if (settings_.time_step > dt_crit_)
+            throw input_error(detail::concat(
+                "time_step ", settings_.time_step, " s is above the critical time step ", dt_crit_,
+                " s (dt/dt_crit = ", settings_.time_step / dt_crit_,
+                "): reduce it, soften the contacts or scale the masses"));
+    }
+
+    void begin_run(std::size_t steps) {
+        dt_crit_ = critical_time_step();
+        refuse_supercritical();
+        if (settings_.log)
+            *settings_.log << "viscodem: " << steps << " steps of " << Integrator::name
+                           << ", dt = " << settings_.time_step << " s, dt_crit = " << dt_crit_
+                           << " s, dt/dt_crit = " << settings_.time_step / dt_crit_ << ", "
+                           << a_.body_count() << " bodies, " << threads_ << " thread(s)\n";
+    }
+
+    void check_finite() const {
+        for (std::size_t b = 0; b < a_.body_count(); ++b) {
+            const Vec2 x = a_.body_position[b], v = a_.body_velocity[b];
+            if (!std::isfinite(x.x + x.y + v.x + v.y + a_.body_angular_velocity[b]))
+                throw instability_error(
+                    detail::concat("unstable run at step ", step_, " (t = ", time_, " s): body ", b,
+                                   " has a non-finite position or velocity; dt/dt_crit was ",
+                                   settings_.time_step / dt_crit_,
+                                   ". Reduce time_step or check the contact parameters."));
+        }
+    }
+
+    Assembly a_;
+    Settings settings_;
+    Integrator integrator_;
+    Boundary boundary_;
+    Damping damping_;
+    typename detail::contact_lists<rules>::type lists_;
+    std::array<std::size_t, rule_count> wall_offsets_{};
+    std::array<double, phase::max_phases> phase_stiffness_{};
+    std::vector<ContactForce> pair_forces_, wall_forces_;
+    std::vector<std::uint32_t> gather_start_, gather_entry_;
+    std::vector<PebblePair> pairs_;
+    std::vector<PebbleWallPair> wall_pairs_;
+    std::vector<int> pair_rule_, wall_rule_;
+    std::vector<Vec2> reference_, wall_reference_;
+    CellGrid grid_;
+    EnergyLedger ledger_;
+    double skin_ = 0.0;
+    double dt_crit_ = 0.0;
+    double time_ = 0.0;
+    std::size_t step_ = 0;
+    std::size_t builds_ = 0;
+    int threads_ = 1;
+    bool rebuild_requested_ = false;
+};
+
+} // namespace viscodem
