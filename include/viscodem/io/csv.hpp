@@ -1,0 +1,136 @@
+#pragma once
+// CSV in and out. Headers carry units (time_s, stress_Pa); a reader names the file, the line and
+// the column of anything it cannot use.
+#include <cerrno>
+#include <cstdlib>
+#include <fstream>
+#include <initializer_list>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "viscodem/core/error.hpp"
+
+namespace viscodem {
+
+/// Writes rows of numbers under a header; flushes each row so a run that stops keeps its output.
+class CsvWriter {
+public:
+    CsvWriter() = default;
+    CsvWriter(const std::string& path, std::initializer_list<std::string> columns)
+        : CsvWriter(path, std::vector<std::string>(columns)) {}
+    CsvWriter(const std::string& path, const std::vector<std::string>& columns)
+        : out_(path), columns_(columns.size()) {
+        if (!out_) throw input_error(detail::concat("cannot write '", path, "'"));
+        out_.precision(12);
+        for (std::size_t c = 0; c < columns.size(); ++c) out_ << (c ? "," : "") << columns[c];
+        out_ << '\n';
+    }
+    /// A comment line (starting with '#') before the data, e.g. provenance of synthetic data.
+    void comment(const std::string& text) { out_ << "# " << text << '\n'; }
+    void row(std::initializer_list<double> values) { row(std::vector<double>(values)); }
+    void row(const std::vector<double>& values) {
+        require(values.size() == columns_, "CsvWriter: row length differs from the header");
+        for (std::size_t c = 0; c < values.size(); ++c) out_ << (c ? "," : "") << values[c];
+        out_ << '\n';
+        out_.flush();
+    }
+    /// A row whose cells are already text (mixed columns such as a direction name).
+    void text_row(const std::vector<std::string>& cells) {
+        require(cells.size() == columns_, "CsvWriter: row length differs from the header");
+        for (std::size_t c = 0; c < cells.size(); ++c) out_ << (c ? "," : "") << cells[c];
+        out_ << '\n';
+        out_.flush();
+    }
+
+private:
+    std::ofstream out_;
+    std::size_t columns_ = 0;
+};
+
+/// A numeric table read from CSV: named columns, '#' comment lines skipped.
+class CsvTable {
+public:
+    static CsvTable read(const std::string& path) {
+        std::ifstream in(path);
+        if (!in) throw input_error(detail::concat("cannot read '", path, "'"));
+        CsvTable t;
+        t.path_ = path;
+        std::string line;
+        std::size_t number = 0;
+        bool header = false;
+        while (std::getline(in, line)) {
+            ++number;
+            if (!line.empty() && line.back() == '\r') line.pop_back();
+            if (line.empty() || line[0] == '#') continue;
+            const auto cells = split(line);
+            if (!header) {
+                t.names_ = cells;
+                header = true;
+                continue;
+            }
+            if (cells.size() != t.names_.size())
+                throw input_error(detail::concat(path, ": line ", number, " has ", cells.size(),
+                                                 " fields, the header has ", t.names_.size()));
+            std::vector<double> row(cells.size());
+            for (std::size_t c = 0; c < cells.size(); ++c) {
+                const char* s = cells[c].c_str();
+                char* end = nullptr;
+                errno = 0;
+                row[c] = std::strtod(s, &end);
+                if (end == s || *end != '\0' || errno == ERANGE)
+                    throw input_error(detail::concat(path, ": line ", number, ", column '",
+                                                     t.names_[c], "': '", cells[c],
+                                                     "' is not a number"));
+            }
+            t.rows_.push_back(std::move(row));
+            t.lines_.push_back(number);
+        }
+        if (!header) throw input_error(detail::concat(path, ": no header line"));
+        return t;
+    }
+
+    std::size_t rows() const { return rows_.size(); }
+    bool has(const std::string& name) const {
+        for (const auto& n : names_)
+            if (n == name) return true;
+        return false;
+    }
+    /// Column index; throws naming the file and the missing column.
+    std::size_t column(const std::string& name) const {
+        for (std::size_t c = 0; c < names_.size(); ++c)
+            if (names_[c] == name) return c;
+        throw input_error(detail::concat(path_, ": missing column '", name, "'"));
+    }
+    std::vector<double> values(const std::string& name) const {
+        const std::size_t c = column(name);
+        std::vector<double> v;
+        v.reserve(rows_.size());
+        for (const auto& r : rows_) v.push_back(r[c]);
+        return v;
+    }
+    double at(std::size_t row, std::size_t col) const { return rows_[row][col]; }
+    /// Line number in the file of a data row, for error messages.
+    std::size_t line_of(std::size_t row) const { return lines_[row]; }
+    const std::string& path() const { return path_; }
+    const std::vector<std::string>& names() const { return names_; }
+
+private:
+    static std::vector<std::string> split(const std::string& line) {
+        std::vector<std::string> cells;
+        std::stringstream ss(line);
+        std::string cell;
+        while (std::getline(ss, cell, ',')) {
+            const auto b = cell.find_first_not_of(" \t");
+            const auto e = cell.find_last_not_of(" \t");
+            cells.push_back(b == std::string::npos ? "" : cell.substr(b, e - b + 1));
+        }
+        return cells;
+    }
+    std::string path_;
+    std::vector<std::string> names_;
+    std::vector<std::vector<double>> rows_;
+    std::vector<std::size_t> lines_;
+};
+
+} // namespace viscodem
