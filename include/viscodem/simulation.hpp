@@ -381,13 +381,13 @@ public:
                 const Wall& w = a_.walls[L.wall_index[k]];
                 const Vec2 x = a_.pebble_position[p];
                 const Vec2 d = closest_point_on_segment(w.a, w.b, x) - x;
-                const double r = a_.pebble_radius[p];
-                const double lim = r + law_t<R>::reach(L.params, r, 0.0);
+                const double rp = a_.pebble_radius[p];
+                const double lim = rp + law_t<R>::reach(L.params, rp, 0.0);
                 if (squared_norm(d) >= lim * lim) continue;
                 const double dist = norm(d);
                 const Vec2 n = dist > 0.0 ? d / dist : Vec2{1.0, 0.0};
-                const double overlap = r - dist;
-                const Vec2 point = x + (r - 0.5 * overlap) * n;
+                const double overlap = rp - dist;
+                const Vec2 point = x + (rp - 0.5 * overlap) * n;
                 f(ContactView{R, p, L.wall_index[k], true, point, n, point - x, overlap,
                               wall_forces_[wall_offset(R) + k].force_on_i});
             }
@@ -402,9 +402,6 @@ public:
             using Law = law_t<R>;
             if constexpr (HasStoredEnergy<Law>) {
                 const auto& L = std::get<R>(lists_);
-                std::size_t k_pair = 0, k_wall = 0;
-                (void)k_pair;
-                (void)k_wall;
                 for (std::size_t k = 0; k < L.i.size(); ++k) {
                     ContactKinematics kin;
                     if (!pair_kinematics(L.i[k], L.j[k],

@@ -86,7 +86,7 @@ public:
         for (std::size_t p = 0; p < n; ++p)
             sorted_[fill_[cell_of_[p]]++] = static_cast<std::uint32_t>(p);
 
-        const auto neighbours = [](long c, long count, bool periodic, long* out) {
+        const auto neighbours = [](long c, long count, bool periodic, long* cells) {
             int k = 0;
             for (long o = -1; o <= 1; ++o) {
                 long v = c + o;
@@ -95,8 +95,8 @@ public:
                 else if (v < 0 || v >= count)
                     continue;
                 bool seen = false;
-                for (int q = 0; q < k; ++q) seen = seen || out[q] == v;
-                if (!seen) out[k++] = v;
+                for (int q = 0; q < k; ++q) seen = seen || cells[q] == v;
+                if (!seen) cells[k++] = v;
             }
             return k;
         };

@@ -1,0 +1,271 @@
+// Engine physics against closed forms: conservation, friction on an incline, settling under
+// gravity, history across rebuilds, determinism, and refusal of bad input.
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <numbers>
+#include <random>
+#include <string>
+
+#include "viscodem/contact/linear.hpp"
+#include "viscodem/integrate/velocity_verlet.hpp"
+#include "viscodem/simulation.hpp"
+
+using namespace viscodem;
+
+namespace {
+template <class F>
+std::string error_of(F&& f) {
+    try {
+        f();
+    } catch (const input_error& e) {
+        return e.what();
+    }
+    return "no input_error thrown";
+}
+
+Vec2 momentum(const Assembly& a) {
+    Vec2 p{};
+    for (std::size_t b = 0; b < a.body_count(); ++b) p += a.body_mass[b] * a.body_velocity[b];
+    return p;
+}
+} // namespace
+
+TEST_CASE("undamped collisions keep energy (1e-4) and momentum (round-off)") {
+    const double r = 0.01, rho = 2650.0;
+    Assembly a;
+    // Head-on pair and an oblique frictionless pair of unequal discs.
+    a.add_disc({.center = {-0.0102, 0.0}, .radius = r, .density = rho, .velocity = {0.1, 0.0}});
+    a.add_disc({.center = {0.0102, 0.0}, .radius = r, .density = rho, .velocity = {-0.1, 0.0}});
+    a.add_disc({.center = {-0.0152, 0.1}, .radius = r, .density = rho, .velocity = {0.1, 0.0}});
+    a.add_disc(
+        {.center = {0.0152, 0.106}, .radius = 1.5 * r, .density = rho, .velocity = {-0.05, 0.0}});
+    const double e0 = a.kinetic_energy();
+    const Vec2 p0 = momentum(a);
+    Linear::Params p{.normal_stiffness = 1e6, .no_tension = false};
+    Simulation<Linear, VelocityVerlet> sim(a, {p}, {.time_step = 2e-6, .log = nullptr});
+    bool touched = false;
+    for (int s = 0; s < 60000; ++s) {
+        sim.step();
+        touched = touched || sim.active_contacts() > 0;
+    }
+    REQUIRE(touched);
+    REQUIRE(sim.active_contacts() == 0);
+    CHECK(sim.assembly().kinetic_energy() == doctest::Approx(e0).epsilon(1e-4));
+    const Vec2 p1 = momentum(sim.assembly());
+    CHECK(std::fabs(p1.x - p0.x) < 1e-15);
+    CHECK(std::fabs(p1.y - p0.y) < 1e-15);
+}
+
+namespace {
+struct InclineOutcome {
+    double acceleration; // along the slope [m/s^2]
+    double travel;       // distance travelled along the slope [m]
+};
+
+// A disc on a wall with gravity tilted by theta: the same as a disc on an incline.
+InclineOutcome incline(double theta_deg, double mu, bool can_roll) {
+    const double g = 9.81, th = theta_deg * std::numbers::pi / 180.0;
+    const double r = 0.01, rho = 2650.0, kn = 1e6;
+    Assembly a;
+    const double m = rho * std::numbers::pi * r * r;
+    const double delta = m * g * std::cos(th) / kn; // static overlap
+    a.add_disc({.center = {0.0, r - delta}, .radius = r, .density = rho});
+    if (!can_roll) a.body_inv_inertia[0] = 0.0;
+    a.add_wall({.a = {-10.0, 0.0}, .b = {10.0, 0.0}});
+    Linear::Params p{.normal_stiffness = kn,
+                     .tangential_stiffness = 0.5 * kn,
+                     .friction = mu,
+                     .normal_damping_ratio = 0.5,
+                     .tangential_damping_ratio = 0.5};
+    Simulation<Linear> sim(
+        a, {p},
+        {.time_step = 1e-5, .gravity = {g * std::sin(th), -g * std::cos(th)}, .log = nullptr});
+    sim.run(20000); // 0.2 s: transients of the contact springs die out
+    const double x1 = sim.assembly().body_position[0].x;
+    const double v1 = sim.assembly().body_velocity[0].x;
+    sim.run(20000);
+    const double v2 = sim.assembly().body_velocity[0].x;
+    return {(v2 - v1) / 0.2, sim.assembly().body_position[0].x - x1};
+}
+} // namespace
+
+TEST_CASE("incline: a block sticks below tan(theta) = mu and slides at g (sin - mu cos) above") {
+    const double g = 9.81;
+    SUBCASE("sticks") {
+        const auto o = incline(20.0, 0.5, false); // tan 20 = 0.364 < 0.5
+        CHECK(std::fabs(o.travel) < 1e-9);
+    }
+    SUBCASE("slides") {
+        const double th = 30.0 * std::numbers::pi / 180.0;
+        const auto o = incline(30.0, 0.3, false);
+        CHECK(o.acceleration ==
+              doctest::Approx(g * (std::sin(th) - 0.3 * std::cos(th))).epsilon(0.01));
+    }
+    SUBCASE("a free disc rolls without slipping at 2/3 g sin(theta)") {
+        const double th = 20.0 * std::numbers::pi / 180.0;
+        const auto o = incline(20.0, 0.5, true); // rolling needs tan < 3 mu
+        CHECK(o.acceleration == doctest::Approx(2.0 / 3.0 * g * std::sin(th)).epsilon(0.01));
+    }
+}
+
+TEST_CASE("500 discs settle in a box: bottom wall carries the total weight (0.1 %)") {
+    const double g = 9.81, rho = 2650.0, w = 0.06;
+    Assembly a;
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<double> u(0.8e-3, 1.2e-3);
+    double weight = 0.0;
+    for (int k = 0; k < 500; ++k) {
+        const double r = u(rng);
+        a.add_disc({.center = {1.3e-3 + 2.5e-3 * (k % 23), 1.3e-3 + 2.6e-3 * (k / 23)},
+                    .radius = r,
+                    .density = rho});
+        weight += rho * std::numbers::pi * r * r * g;
+    }
+    a.add_box_walls({0.0, 0.0}, {w, 0.1});
+    const Linear::Params grains{.normal_stiffness = 1e5,
+                                .tangential_stiffness = 5e4,
+                                .friction = 0.3,
+                                .normal_damping_ratio = 0.2};
+    const Linear::Params walls{.normal_stiffness = 1e5,
+                               .normal_damping_ratio = 0.2}; // frictionless
+    using Laws =
+        ByPhase<Rule<phase::any, phase::wall, Linear>, Rule<phase::any, phase::any, Linear>>;
+    Simulation<Laws, Leapfrog, PrescribedWalls, LocalDamping> sim(
+        a, {walls, grains}, {.time_step = 2e-5, .gravity = {0.0, -g}, .log = nullptr}, {}, {},
+        LocalDamping{0.7});
+    const auto potential = [&](const auto& s) {
+        double e = 0.0;
+        for (std::size_t b = 0; b < s.assembly().body_count(); ++b)
+            e += s.assembly().body_mass[b] * g * s.assembly().body_position[b].y;
+        return e;
+    };
+    const std::size_t steps = sim.run_until(
+        [&](const auto& s) {
+            return s.step_count() > 5000 && s.assembly().kinetic_energy() < 1e-8 * potential(s);
+        },
+        400000);
+    CAPTURE(steps);
+    REQUIRE(sim.assembly().kinetic_energy() < 1e-8 * potential(sim));
+    const double bottom = -sim.assembly().walls[0].force.y;
+    CHECK(bottom == doctest::Approx(weight).epsilon(1e-3));
+}
+
+TEST_CASE("a sticking tangential spring keeps its force across forced rebuilds") {
+    const auto make = [] {
+        Assembly a;
+        a.add_disc({.center = {0.0, 0.0}, .radius = 0.01, .density = 2650.0});
+        a.add_disc(
+            {.center = {0.0199, 0.0}, .radius = 0.01, .density = 2650.0, .velocity = {0.0, 1e-3}});
+        a.make_kinematic(0);
+        a.make_kinematic(1);
+        return a;
+    };
+    const Linear::Params p{.normal_stiffness = 1e6, .tangential_stiffness = 5e5, .friction = 0.9};
+    Simulation<Linear> plain(make(), {p}, {.time_step = 1e-5, .log = nullptr});
+    Simulation<Linear> rebuilt(make(), {p}, {.time_step = 1e-5, .log = nullptr});
+    for (int s = 0; s < 100; ++s) {
+        plain.step();
+        rebuilt.force_rebuild();
+        rebuilt.step();
+    }
+    REQUIRE(rebuilt.neighbour_builds() > 100);
+    const double f_plain = plain.contacts<0>().state[0].tangential_spring_force;
+    const double f_rebuilt = rebuilt.contacts<0>().state[0].tangential_spring_force;
+    // 100 steps of 1e-8 m at k_t = 5e5 N/m: 0.5 N, well below mu F_n = 0.9 * 100 N.
+    CHECK(f_plain == doctest::Approx(0.5).epsilon(1e-9));
+    CHECK(f_rebuilt == f_plain);
+}
+
+TEST_CASE("threaded runs are identical to serial ones, and repeated runs to each other") {
+    const auto make = [] {
+        Assembly a;
+        a.domain = Domain::periodic({0.0, 0.0}, {0.08, 0.08});
+        std::mt19937 rng(11);
+        std::uniform_real_distribution<double> u(0.0, 1.0);
+        for (int i = 0; i < 60; ++i)
+            for (int j = 0; j < 60; ++j)
+                a.add_disc({.center = {(i + 0.5) * 0.08 / 60, (j + 0.5) * 0.08 / 60},
+                            .radius = 0.6e-3 + 0.1e-3 * u(rng),
+                            .density = 2650.0,
+                            .velocity = {0.05 * (u(rng) - 0.5), 0.05 * (u(rng) - 0.5)}});
+        return a;
+    };
+    const Linear::Params p{.normal_stiffness = 1e5,
+                           .tangential_stiffness = 3e4,
+                           .friction = 0.5,
+                           .normal_damping_rate = 4000.0,
+                           .tangential_damping_rate = 2000.0,
+                           .no_tension = false};
+    const auto final_state = [&](int threads) {
+        Simulation<Linear, VelocityVerlet> sim(
+            make(), {p}, {.time_step = 1e-5, .threads = threads, .log = nullptr});
+        sim.run(300);
+        return sim.assembly().body_position;
+    };
+    const auto one = final_state(1);
+    const auto two = final_state(2);
+    const auto again = final_state(2);
+    bool same_12 = true, same_22 = true;
+    for (std::size_t b = 0; b < one.size(); ++b) {
+        same_12 = same_12 && one[b] == two[b];
+        same_22 = same_22 && two[b] == again[b];
+    }
+    CHECK(same_12);
+    CHECK(same_22);
+}
+
+TEST_CASE("bad input is refused with a message naming the quantity and the value") {
+    const Linear::Params ok{.normal_stiffness = 1e5};
+    const auto two_discs = [](double gap) {
+        Assembly a;
+        a.add_disc({.center = {0.0, 0.0}, .radius = 0.01, .density = 2650.0});
+        a.add_disc({.center = {0.02 + gap, 0.0}, .radius = 0.01, .density = 2650.0});
+        return a;
+    };
+    Assembly a;
+    CHECK(error_of([&] {
+              a.add_disc({.center = {}, .radius = -0.01, .density = 2650.0});
+          }).find("radius [m] must be > 0, got -0.01") != std::string::npos);
+    CHECK(error_of([&] {
+              a.add_disc({.center = {}, .radius = 0.01, .density = 0.0});
+          }).find("density [kg/m^3] must be > 0, got 0") != std::string::npos);
+    a.thickness = -1.0;
+    CHECK(error_of([&] {
+              a.add_disc({.center = {}, .radius = 0.01, .density = 1.0});
+          }).find("thickness [m] must be > 0, got -1") != std::string::npos);
+    CHECK(error_of([&] {
+              Assembly b;
+              b.add_wall({.a = {1.0, 2.0}, .b = {1.0, 2.0}});
+          }).find("wall length must be > 0, got 0") != std::string::npos);
+
+    using Sim = Simulation<Linear>;
+    CHECK(error_of([&] {
+              Sim s(two_discs(0.001), {Linear::Params{.normal_stiffness = 0.0}},
+                    {.time_step = 1e-6, .log = nullptr});
+          }).find("normal_stiffness [N/m] must be > 0, got 0") != std::string::npos);
+    CHECK(error_of([&] {
+              Sim s(two_discs(0.001), {Linear::Params{.normal_stiffness = 1e5, .friction = -0.2}},
+                    {.time_step = 1e-6, .log = nullptr});
+          }).find("friction coefficient mu must be >= 0, got -0.2") != std::string::npos);
+    CHECK(error_of([&] {
+              Sim s(two_discs(0.001),
+                    {Linear::Params{.normal_stiffness = 1e5, .normal_damping_ratio = 1.0}},
+                    {.time_step = 1e-6, .log = nullptr});
+          }).find("normal_damping_ratio must be in [0, 1), got 1") != std::string::npos);
+    CHECK(error_of([&] {
+              Sim s(two_discs(0.001), {ok}, {.time_step = 0.0, .log = nullptr});
+          }).find("time_step [s] must be > 0, got 0") != std::string::npos);
+    // m = 2650 pi 1e-4 = 0.8325 kg, k = 1e5 N/m; no contact yet: one contact of k at arm r,
+    // rotation limits: sqrt(I / (k r^2)) = sqrt(m / (2 k)) = 2.040e-3 s.
+    const std::string above =
+        error_of([&] { Sim s(two_discs(0.001), {ok}, {.time_step = 0.01, .log = nullptr}); });
+    CAPTURE(above);
+    CHECK(above.find("time_step 0.01 s is above the critical time step 0.00204") !=
+          std::string::npos);
+    const std::string overlap =
+        error_of([&] { Sim s(two_discs(-0.005), {ok}, {.time_step = 1e-6, .log = nullptr}); });
+    CHECK(overlap.find(
+              "initial overlap of pebble 0 with pebble 1 is 0.005 m = 0.5 of the smaller radius") !=
+          std::string::npos);
+}

@@ -1,0 +1,86 @@
+// The cell grid with Verlet skin finds exactly the contacts a brute-force search finds, in open
+// and periodic boxes, while the discs move and the lists are rebuilt.
+#include <doctest/doctest.h>
+
+#include <algorithm>
+#include <random>
+#include <set>
+#include <utility>
+
+#include "viscodem/contact/linear.hpp"
+#include "viscodem/simulation.hpp"
+
+using namespace viscodem;
+
+namespace {
+using PairSet = std::set<std::pair<std::uint32_t, std::uint32_t>>;
+
+PairSet brute_force(const Assembly& a) {
+    PairSet s;
+    for (std::uint32_t i = 0; i < a.pebble_count(); ++i)
+        for (std::uint32_t j = i + 1; j < a.pebble_count(); ++j) {
+            const Vec2 d = a.domain.minimum_image(a.pebble_position[j] - a.pebble_position[i]);
+            const double reach = a.pebble_radius[i] + a.pebble_radius[j];
+            if (squared_norm(d) < reach * reach) s.insert({i, j});
+        }
+    return s;
+}
+
+Assembly random_gas(bool periodic, unsigned seed, int n, double box) {
+    Assembly a;
+    if (periodic) a.domain = Domain::periodic({-0.5 * box, 0.0}, {0.5 * box, box});
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    // Small random overlaps everywhere: discs on a jittered lattice, varied sizes.
+    const int side = static_cast<int>(std::ceil(std::sqrt(double(n))));
+    const double h = box / side;
+    for (int k = 0; k < n; ++k) {
+        const double r = h * (0.42 + 0.12 * u(rng));
+        a.add_disc({.center = {-0.5 * box + (k % side + 0.5 + 0.2 * (u(rng) - 0.5)) * h,
+                               (k / side + 0.5 + 0.2 * (u(rng) - 0.5)) * h},
+                    .radius = r,
+                    .density = 2650.0,
+                    .velocity = {0.2 * (u(rng) - 0.5), 0.2 * (u(rng) - 0.5)}});
+    }
+    return a;
+}
+} // namespace
+
+TEST_CASE("neighbour search finds exactly the brute-force contact set") {
+    for (bool periodic : {false, true})
+        for (unsigned seed : {1u, 2u, 3u}) {
+            CAPTURE(periodic);
+            CAPTURE(seed);
+            const Linear::Params p{.normal_stiffness = 1e4, .normal_damping_ratio = 0.1};
+            Simulation<Linear> sim(random_gas(periodic, seed, 400, 0.05), {p},
+                                   {.time_step = 2e-5, .max_initial_overlap = 1.0, .log = nullptr});
+            for (int round = 0; round < 20; ++round) {
+                sim.run(25);
+                PairSet found;
+                sim.for_each_contact([&](const ContactView& c) {
+                    if (c.overlap > 0.0) found.insert({c.i, c.j});
+                });
+                const PairSet truth = brute_force(sim.assembly());
+                REQUIRE(!truth.empty());
+                CHECK(found == truth);
+                CHECK(sim.active_contacts() == truth.size());
+            }
+            CHECK(sim.neighbour_builds() > 1); // the discs moved past half the skin
+        }
+}
+
+TEST_CASE("pebble-wall search includes the segment end points") {
+    Assembly a;
+    a.add_wall({.a = {0.0, 0.0}, .b = {1.0, 0.0}});
+    // Beyond the end point (1, 0), within a radius of it but not of the line's interior.
+    a.add_disc({.center = {1.006, 0.006}, .radius = 0.01, .density = 2650.0});
+    a.add_disc({.center = {0.5, 0.011}, .radius = 0.01, .density = 2650.0}); // clear of the wall
+    const Linear::Params p{.normal_stiffness = 1e4};
+    Simulation<Linear> sim(a, {p}, {.time_step = 1e-4, .max_initial_overlap = 1.0, .log = nullptr});
+    sim.step();
+    REQUIRE(sim.active_contacts() == 1);
+    // The force on the corner disc points from the end point to the disc centre.
+    const Vec2 f = sim.assembly().body_force[0];
+    CHECK(f.x == doctest::Approx(f.y).epsilon(1e-3));
+    CHECK(f.x > 0.0);
+}
