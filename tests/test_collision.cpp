@@ -1,6 +1,8 @@
 // Binary collisions against the closed form of the linear spring-dashpot oscillator.
 #include <doctest/doctest.h>
 
+#include "approx.hpp"
+
 #include <cmath>
 #include <numbers>
 
@@ -58,8 +60,8 @@ TEST_CASE("head-on collision: restitution and duration match the damped oscillat
         CAPTURE(beta);
         const double tc = closed_form_duration(1e6, m / 2.0, beta);
         const Outcome o = collide<Leapfrog>(beta, tc / 2000.0, false);
-        CHECK(o.duration == doctest::Approx(tc).epsilon(0.005));
-        CHECK(o.restitution == doctest::Approx(closed_form_restitution(beta)).epsilon(0.005));
+        CHECK(o.duration == rel_approx(tc).epsilon(0.005));
+        CHECK(o.restitution == rel_approx(closed_form_restitution(beta)).epsilon(0.005));
     }
 }
 
@@ -69,7 +71,7 @@ TEST_CASE("disc against a wall: restitution and duration with m* = m (0.5 %)") {
         CAPTURE(beta);
         const double tc = closed_form_duration(1e6, m, beta);
         const Outcome o = collide<VelocityVerlet>(beta, tc / 2000.0, true);
-        CHECK(o.duration == doctest::Approx(tc).epsilon(0.005));
-        CHECK(o.restitution == doctest::Approx(closed_form_restitution(beta)).epsilon(0.005));
+        CHECK(o.duration == rel_approx(tc).epsilon(0.005));
+        CHECK(o.restitution == rel_approx(closed_form_restitution(beta)).epsilon(0.005));
     }
 }

@@ -2,6 +2,8 @@
 // oscillator of stiffness 2k. Halving dt shows each scheme's order.
 #include <doctest/doctest.h>
 
+#include "approx.hpp"
+
 #include <cmath>
 #include <numbers>
 
@@ -46,9 +48,9 @@ double observed_order(int n) {
 } // namespace
 
 TEST_CASE("Leapfrog and velocity Verlet are second order, Odeint<runge_kutta4> fourth") {
-    CHECK(observed_order<Leapfrog>(64) == doctest::Approx(2.0).epsilon(0.1));
-    CHECK(observed_order<VelocityVerlet>(64) == doctest::Approx(2.0).epsilon(0.1));
-    CHECK(observed_order<Odeint<>>(32) == doctest::Approx(4.0).epsilon(0.1));
+    CHECK(observed_order<Leapfrog>(64) == rel_approx(2.0).epsilon(0.1));
+    CHECK(observed_order<VelocityVerlet>(64) == rel_approx(2.0).epsilon(0.1));
+    CHECK(observed_order<Odeint<>>(32) == rel_approx(4.0).epsilon(0.1));
 }
 
 TEST_CASE("the three integrators agree within their error on the same problem") {

@@ -2,6 +2,8 @@
 // and periodic boxes, while the discs move and the lists are rebuilt.
 #include <doctest/doctest.h>
 
+#include "approx.hpp"
+
 #include <algorithm>
 #include <random>
 #include <set>
@@ -81,6 +83,6 @@ TEST_CASE("pebble-wall search includes the segment end points") {
     REQUIRE(sim.active_contacts() == 1);
     // The force on the corner disc points from the end point to the disc centre.
     const Vec2 f = sim.assembly().body_force[0];
-    CHECK(f.x == doctest::Approx(f.y).epsilon(1e-3));
+    CHECK(f.x == rel_approx(f.y).epsilon(1e-3));
     CHECK(f.x > 0.0);
 }

@@ -69,8 +69,9 @@ template <class Law>
 struct ContactList {
     using State = typename Law::State;
     typename Law::Params params{};
-    std::vector<std::uint32_t> i, j;                    ///< pebble pairs, i < j, sorted by (i, j)
-    std::vector<State> state, next;                     ///< committed and next history
+    std::vector<std::uint32_t> i, j;    ///< pebble pairs, i < j, sorted by (i, j)
+    std::vector<State> state, next;     ///< committed and next history
+    std::vector<double> effective_mass; ///< per pair, refreshed at each build and run start [kg]
     std::vector<std::uint32_t> wall_pebble, wall_index; ///< pebble-wall pairs, sorted
     std::vector<State> wall_state, wall_next;
     std::size_t offset = 0;  ///< first slot of this rule in the engine's pair force array
@@ -222,15 +223,23 @@ public:
         a_.update_pebbles();
         if (needs_rebuild()) rebuild();
         double dissipated = 0.0;
-        if (a_.domain.any_periodic())
-            for_each_rule([&](auto r) {
-                dissipated += evaluate_pairs<decltype(r)::value, true>(commit, dt);
-            });
-        else
-            for_each_rule([&](auto r) {
-                dissipated += evaluate_pairs<decltype(r)::value, false>(commit, dt);
-            });
-        gather();
+        if (direct_accumulation_) {
+            std::fill(a_.body_force.begin(), a_.body_force.end(), Vec2{});
+            std::fill(a_.body_torque.begin(), a_.body_torque.end(), 0.0);
+        }
+        const bool periodic = a_.domain.any_periodic(), single = a_.all_single_pebble_bodies();
+        for_each_rule([&](auto r) {
+            constexpr std::size_t R = decltype(r)::value;
+            if (periodic && single)
+                dissipated += evaluate_pairs<R, true, true>(commit, dt);
+            else if (periodic)
+                dissipated += evaluate_pairs<R, true, false>(commit, dt);
+            else if (single)
+                dissipated += evaluate_pairs<R, false, true>(commit, dt);
+            else
+                dissipated += evaluate_pairs<R, false, false>(commit, dt);
+        });
+        if (!direct_accumulation_) gather();
         for (auto& w : a_.walls) {
             w.force = {};
             w.contact_stiffness = 0.0;
@@ -316,6 +325,101 @@ public:
     /// Forces a neighbour-list rebuild at the next force evaluation (histories are kept).
     void force_rebuild() {
         rebuild_requested_ = true;
+    }
+
+    // ---- restart (io/sample_file.hpp) -----------------------------------------------------
+
+    /// Engine state beyond the assembly, the contact lists and the integrator. The reference
+    /// positions decide when the next neighbour build happens, so a restart that skipped them
+    /// would rebuild at another step than the uninterrupted run.
+    struct Checkpoint {
+        double time = 0.0;
+        std::size_t step = 0;
+        EnergyLedger ledger{};
+        std::vector<Vec2> reference, wall_reference;        ///< at the last neighbour build
+        std::vector<ContactForce> pair_forces, wall_forces; ///< last evaluation, list order
+        bool rebuild_requested = false;
+    };
+    Checkpoint checkpoint() const {
+        return {time_,           step_,        ledger_,      reference_,
+                wall_reference_, pair_forces_, wall_forces_, rebuild_requested_};
+    }
+    /// The contact lists, writable for a restart only: call restore() after changing them.
+    template <std::size_t R>
+    ContactList<law_t<R>>& contacts_mutable() {
+        return std::get<R>(lists_);
+    }
+    /// Takes the checkpoint and re-derives force-slot offsets and the per-body gather index from
+    /// the contact lists as they are, without a broad phase, so that with the same assembly,
+    /// lists, settings and thread count the next step is the uninterrupted run's next step.
+    void restore(const Checkpoint& c) {
+        std::size_t pairs = 0, walls = 0;
+        for_each_rule([&](auto r) {
+            auto& L = std::get<decltype(r)::value>(lists_);
+            require(L.j.size() == L.i.size() && L.state.size() == L.i.size() &&
+                        L.wall_index.size() == L.wall_pebble.size() &&
+                        L.wall_state.size() == L.wall_pebble.size(),
+                    "restore: a contact list has columns of different lengths");
+            // History merging at the next build relies on the (i, j) order.
+            for (std::size_t k = 0; k < L.i.size(); ++k)
+                require(L.i[k] < L.j[k] && L.j[k] < a_.pebble_count() &&
+                            a_.pebble_body[L.i[k]] != a_.pebble_body[L.j[k]] &&
+                            (k == 0 || detail::pair_key(L.i[k - 1], L.j[k - 1]) <
+                                           detail::pair_key(L.i[k], L.j[k])),
+                        "restore: contact pairs must be sorted, i < j, pebbles in range and of "
+                        "different bodies");
+            for (std::size_t k = 0; k < L.wall_pebble.size(); ++k)
+                require(L.wall_pebble[k] < a_.pebble_count() && L.wall_index[k] < a_.walls.size() &&
+                            (k == 0 || detail::pair_key(L.wall_pebble[k - 1], L.wall_index[k - 1]) <
+                                           detail::pair_key(L.wall_pebble[k], L.wall_index[k])),
+                        "restore: pebble-wall contacts must be sorted by (pebble, wall) and in "
+                        "range");
+            L.next.resize(L.i.size());
+            L.wall_next.resize(L.wall_pebble.size());
+            L.offset = pairs;
+            wall_offsets_[decltype(r)::value] = walls;
+            pairs += L.i.size();
+            walls += L.wall_pebble.size();
+        });
+        if (c.reference.size() != a_.pebble_count() || c.wall_reference.size() != a_.walls.size() ||
+            c.pair_forces.size() != pairs || c.wall_forces.size() != walls)
+            throw input_error(detail::concat(
+                "restore: checkpoint sizes (", c.reference.size(), " references, ",
+                c.wall_reference.size(), " wall references, ", c.pair_forces.size(),
+                " pair forces, ", c.wall_forces.size(), " wall forces) do not match the model (",
+                a_.pebble_count(), " pebbles, ", a_.walls.size(), " walls, ", pairs, " pairs, ",
+                walls, " wall contacts)"));
+        time_ = c.time;
+        step_ = c.step;
+        ledger_ = c.ledger;
+        reference_ = c.reference;
+        wall_reference_ = c.wall_reference;
+        pair_forces_ = c.pair_forces;
+        wall_forces_ = c.wall_forces;
+        rebuild_requested_ = c.rebuild_requested;
+        // The same CSR gather index rebuild() makes, from the restored lists.
+        const std::size_t nb = a_.body_count();
+        gather_start_.assign(nb + 1, 0);
+        for_each_rule([&](auto r) {
+            const auto& L = std::get<decltype(r)::value>(lists_);
+            for (std::size_t k = 0; k < L.i.size(); ++k) {
+                ++gather_start_[a_.pebble_body[L.i[k]] + 1];
+                ++gather_start_[a_.pebble_body[L.j[k]] + 1];
+            }
+        });
+        for (std::size_t b = 0; b < nb; ++b) gather_start_[b + 1] += gather_start_[b];
+        gather_entry_.resize(gather_start_[nb]);
+        std::vector<std::uint32_t> fill(gather_start_.begin(), gather_start_.end() - 1);
+        for_each_rule([&](auto r) {
+            const auto& L = std::get<decltype(r)::value>(lists_);
+            for (std::size_t k = 0; k < L.i.size(); ++k) {
+                const auto slot = static_cast<std::uint32_t>(L.offset + k);
+                gather_entry_[fill[a_.pebble_body[L.i[k]]]++] = slot << 1;
+                gather_entry_[fill[a_.pebble_body[L.j[k]]]++] = (slot << 1) | 1u;
+            }
+        });
+        refresh_effective_masses();
+        dt_crit_ = critical_time_step();
     }
 
     /// Per body: sqrt(m / K_t) and sqrt(I / K_r), K_t the sum of the stiffness of its contacts
@@ -481,15 +585,19 @@ private:
         return true;
     }
 
-    template <std::size_t R, bool Periodic>
+    /// The force loop of rule R. Periodic: positions are wrapped at each build and move less
+    /// than half a skin between builds, so one conditional shift gives the minimum image.
+    /// Single: every body is one pebble at its centroid (no offsets, body index = pebble index).
+    template <std::size_t R, bool Periodic, bool Single>
     double evaluate_pairs(bool commit, double dt) {
         using Law = law_t<R>;
         using State = typename Law::State;
         auto& L = std::get<R>(lists_);
-        const auto& P = L.params;
+        const auto P = L.params;
         const std::size_t n = L.i.size();
         const std::uint32_t* ci = L.i.data();
         const std::uint32_t* cj = L.j.data();
+        const double* meff = L.effective_mass.data();
         const State* state = L.state.data();
         State* next = L.next.data();
         ContactForce* out = pair_forces_.data() + L.offset;
@@ -500,11 +608,17 @@ private:
         const Vec2* vel = a_.body_velocity.data();
         const double* omega = a_.body_angular_velocity.data();
         const double thickness = a_.thickness;
-        const Domain domain = a_.domain;
+        const Vec2 box = a_.domain.size();
+        const bool px = a_.domain.periodic_x, py = a_.domain.periodic_y;
+        // One thread: accumulate body loads in the loop itself (no gather pass). Several: each
+        // contact writes only its own slot, and gather() sums the slots per body.
+        const bool direct = direct_accumulation_;
+        Vec2* force = a_.body_force.data();
+        double* torque = a_.body_torque.data();
         std::array<double, 256> part_e{};
         std::array<std::size_t, 256> part_n{};
         const int nt = std::min(threads_, 256);
-#pragma omp parallel num_threads(nt) if (n > 2048 && nt > 1)
+#pragma omp parallel num_threads(nt) if (!direct)
         {
 #ifdef _OPENMP
             const int tid = omp_get_thread_num(), nth = omp_get_num_threads();
@@ -518,7 +632,10 @@ private:
             for (std::size_t k = begin; k < end; ++k) {
                 const std::uint32_t i = ci[k], j = cj[k];
                 Vec2 d = pos[j] - pos[i];
-                if constexpr (Periodic) d = domain.minimum_image(d);
+                if constexpr (Periodic) {
+                    if (px) d.x -= d.x > 0.5 * box.x ? box.x : (d.x < -0.5 * box.x ? -box.x : 0.0);
+                    if (py) d.y -= d.y > 0.5 * box.y ? box.y : (d.y < -0.5 * box.y ? -box.y : 0.0);
+                }
                 const double ri = rad[i], rj = rad[j];
                 const double lim = ri + rj + Law::reach(P, ri, rj);
                 const double dist2 = squared_norm(d);
@@ -528,12 +645,16 @@ private:
                     continue;
                 }
                 const double dist = std::sqrt(dist2);
-                const Vec2 nrm = dist > 0.0 ? d / dist : Vec2{1.0, 0.0};
+                const Vec2 nrm = dist > 0.0 ? (1.0 / dist) * d : Vec2{1.0, 0.0};
                 const Vec2 tan = perp(nrm);
                 const double overlap = ri + rj - dist;
-                const std::uint32_t bi = body[i], bj = body[j];
-                const Vec2 arm_i = off[i] + (ri - 0.5 * overlap) * nrm;
-                const Vec2 arm_j = off[j] - (rj - 0.5 * overlap) * nrm;
+                const std::uint32_t bi = Single ? i : body[i], bj = Single ? j : body[j];
+                Vec2 arm_i = (ri - 0.5 * overlap) * nrm;
+                Vec2 arm_j = -(rj - 0.5 * overlap) * nrm;
+                if constexpr (!Single) {
+                    arm_i += off[i];
+                    arm_j += off[j];
+                }
                 const Vec2 vrel =
                     (vel[bj] + cross(omega[bj], arm_j)) - (vel[bi] + cross(omega[bi], arm_i));
                 ContactKinematics kin;
@@ -541,14 +662,21 @@ private:
                 kin.overlap_rate = -dot(vrel, nrm);
                 kin.tangential_velocity = dot(vrel, tan);
                 kin.dt = dt;
-                kin.effective_mass = effective_mass(bi, bj);
+                kin.effective_mass = meff[k];
                 kin.radius_i = ri;
                 kin.radius_j = rj;
                 kin.thickness = thickness;
                 const ContactResponse<State> res = Law::evaluate(P, state[k], kin);
                 next[k] = res.state;
                 const Vec2 f = res.tangential_force * tan - res.normal_force * nrm;
-                out[k] = ContactForce{f, cross(arm_i, f), -cross(arm_j, f)};
+                const ContactForce slot{f, cross(arm_i, f), -cross(arm_j, f)};
+                out[k] = slot;
+                if (direct) {
+                    force[bi] += f;
+                    force[bj] -= f;
+                    torque[bi] += slot.torque_i;
+                    torque[bj] += slot.torque_j;
+                }
                 e += res.dissipated;
                 ++active;
             }
@@ -567,6 +695,18 @@ private:
             L.dissipated += e;
         }
         return e;
+    }
+
+    /// Effective masses of all pairs from the current body masses (mass scaling changes them).
+    void refresh_effective_masses() {
+        direct_accumulation_ = threads_ == 1 || pair_forces_.size() < 4096;
+        for_each_rule([&](auto r) {
+            auto& L = std::get<decltype(r)::value>(lists_);
+            L.effective_mass.resize(L.i.size());
+            for (std::size_t k = 0; k < L.i.size(); ++k)
+                L.effective_mass[k] =
+                    effective_mass(a_.pebble_body[L.i[k]], a_.pebble_body[L.j[k]]);
+        });
     }
 
     template <std::size_t R>
@@ -794,6 +934,7 @@ private:
             }
         });
 
+        refresh_effective_masses();
         reference_ = a_.pebble_position;
         wall_reference_.resize(a_.walls.size());
         for (std::size_t w = 0; w < a_.walls.size(); ++w)
@@ -857,6 +998,7 @@ private:
     }
 
     void begin_run(std::size_t steps) {
+        refresh_effective_masses();
         dt_crit_ = critical_time_step();
         refuse_supercritical();
         if (settings_.log)
@@ -901,6 +1043,7 @@ private:
     std::size_t builds_ = 0;
     int threads_ = 1;
     bool rebuild_requested_ = false;
+    bool direct_accumulation_ = true;
 };
 
 } // namespace viscodem

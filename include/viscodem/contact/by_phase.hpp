@@ -82,7 +82,9 @@ private:
     template <std::size_t I, std::size_t J>
     static constexpr bool check_pair() {
         constexpr PhaseId a = named[I], b = named[J];
-        if constexpr (a == phase::any || b == phase::any) {
+        // Walls never touch walls, so (wall, wall) needs no rule.
+        if constexpr (a == phase::any || b == phase::any ||
+                      (a == phase::wall && b == phase::wall)) {
             return true;
         } else {
             return detail::phase_pair_check<a, b, rule_for(a, b) >= 0>::value;

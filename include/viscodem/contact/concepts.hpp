@@ -14,6 +14,13 @@
 #include <concepts>
 #include <type_traits>
 
+/// Laws' evaluate() runs once per contact per step inside the force loop: inline it there.
+#if defined(__GNUC__)
+#define VISCODEM_ALWAYS_INLINE [[gnu::always_inline]] inline
+#else
+#define VISCODEM_ALWAYS_INLINE inline
+#endif
+
 namespace viscodem {
 
 /// Geometry and relative motion of one contact, in its own frame: n points from pebble i to

@@ -58,11 +58,11 @@ struct Linear {
     static double reach(const Params&, double, double) { return 0.0; }
 
     static double dashpot(double c, double ratio, double rate, double k, double m) {
-        return c + 2.0 * ratio * std::sqrt(m * k) + rate * m;
+        return ratio != 0.0 ? 2.0 * ratio * std::sqrt(m * k) : c + rate * m;
     }
 
-    static ContactResponse<State> evaluate(const Params& p, const State& s,
-                                           const ContactKinematics& k) {
+    VISCODEM_ALWAYS_INLINE static ContactResponse<State> evaluate(const Params& p, const State& s,
+                                                                  const ContactKinematics& k) {
         ContactResponse<State> r;
         if (k.overlap <= 0.0) return r; // apart: fresh state, no force
         const double m = k.effective_mass;

@@ -5,6 +5,7 @@
 // one pebble; a rigid clump is a body of several pebbles (contiguous, [first_pebble,
 // first_pebble + pebble_count)). Body mass properties are given, so clumps with overlapping
 // pebbles plug in with their exactly computed mass, centroid and inertia.
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <numbers>
@@ -157,6 +158,61 @@ public:
         domain.validate();
     }
     bool all_single_pebble_bodies() const { return all_single_; }
+
+    /// Renumbers bodies (and their pebbles) in row-major order of a grid of square cells of
+    /// side `cell` [m], so that neighbours sit near each other in memory: the force loop then
+    /// streams instead of jumping (LAMMPS sorts atoms for the same reason). Call it before
+    /// building a Simulation. Returns, for each new body index, the old one.
+    std::vector<std::size_t> sort_spatially(double cell) {
+        require_positive("sort_spatially cell size [m]", cell);
+        const std::size_t nb = body_count();
+        std::vector<std::size_t> order(nb);
+        if (nb == 0) return order;
+        Vec2 lo = body_position[0];
+        for (const auto& x : body_position) {
+            lo.x = std::min(lo.x, x.x);
+            lo.y = std::min(lo.y, x.y);
+        }
+        std::vector<std::uint64_t> key(nb);
+        for (std::size_t b = 0; b < nb; ++b) {
+            const auto ix = static_cast<std::uint64_t>((body_position[b].x - lo.x) / cell);
+            const auto iy = static_cast<std::uint64_t>((body_position[b].y - lo.y) / cell);
+            key[b] = (iy << 32) | ix;
+            order[b] = b;
+        }
+        std::stable_sort(order.begin(), order.end(),
+                         [&](std::size_t p, std::size_t q) { return key[p] < key[q]; });
+        Assembly s;
+        s.thickness = thickness;
+        s.domain = domain;
+        s.walls = walls;
+        for (std::size_t nb_new = 0; nb_new < nb; ++nb_new) {
+            const std::size_t b = order[nb_new];
+            const auto first = body_first_pebble[b], count = body_pebble_count[b];
+            s.body_position.push_back(body_position[b]);
+            s.body_velocity.push_back(body_velocity[b]);
+            s.body_force.push_back(body_force[b]);
+            s.body_angle.push_back(body_angle[b]);
+            s.body_angular_velocity.push_back(body_angular_velocity[b]);
+            s.body_torque.push_back(body_torque[b]);
+            s.body_mass.push_back(body_mass[b]);
+            s.body_inertia.push_back(body_inertia[b]);
+            s.body_inv_mass.push_back(body_inv_mass[b]);
+            s.body_inv_inertia.push_back(body_inv_inertia[b]);
+            s.body_first_pebble.push_back(static_cast<std::uint32_t>(s.pebble_count()));
+            s.body_pebble_count.push_back(count);
+            for (auto p = first; p < first + count; ++p) {
+                s.pebble_position.push_back(pebble_position[p]);
+                s.pebble_offset.push_back(pebble_offset[p]);
+                s.pebble_local.push_back(pebble_local[p]);
+                s.pebble_radius.push_back(pebble_radius[p]);
+                s.pebble_body.push_back(static_cast<std::uint32_t>(nb_new));
+                s.pebble_phase.push_back(pebble_phase[p]);
+            }
+        }
+        *this = std::move(s);
+        return order;
+    }
 
     double kinetic_energy() const {
         double e = 0.0;

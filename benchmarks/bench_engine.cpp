@@ -1,0 +1,60 @@
+// Google Benchmark cases: broad phase, force pass, full step, at N = 1e3, 1e4, 1e5 discs in a
+// periodic packing (phi = 0.85, the peer problem's contact law). Rates read as particle-steps/s.
+//   bench_engine --benchmark_counters_tabular=true
+#include <benchmark/benchmark.h>
+
+#include "peer_problem.hpp"
+#include "viscodem/detect/broad_phase.hpp"
+#include "viscodem/integrate/velocity_verlet.hpp"
+#include "viscodem/simulation.hpp"
+
+using namespace viscodem;
+
+namespace {
+using PeerSim = Simulation<Linear, VelocityVerlet>;
+
+PeerSim make_sim(std::size_t n, int threads) {
+    return PeerSim(peer::lattice(n), {peer::contact_law()},
+                   {.time_step = peer::time_step,
+                    .skin = peer::skin,
+                    .threads = threads,
+                    .max_initial_overlap = 1.0,
+                    .log = nullptr});
+}
+
+void broad_phase(benchmark::State& st) {
+    const Assembly a = peer::lattice(static_cast<std::size_t>(st.range(0)));
+    CellGrid grid;
+    std::vector<PebblePair> pairs;
+    for (auto _ : st) {
+        grid.find_pairs(a.pebble_position, a.pebble_radius, a.pebble_body, a.domain, peer::skin,
+                        pairs);
+        benchmark::DoNotOptimize(pairs.data());
+    }
+    st.counters["particles_per_s"] =
+        benchmark::Counter(double(st.range(0)), benchmark::Counter::kIsIterationInvariantRate);
+    st.counters["pairs_per_particle"] = double(pairs.size()) / double(st.range(0));
+}
+
+void force_pass(benchmark::State& st) {
+    PeerSim sim = make_sim(static_cast<std::size_t>(st.range(0)), static_cast<int>(st.range(1)));
+    for (auto _ : st) sim.compute_forces(false, peer::time_step);
+    st.counters["particles_per_s"] =
+        benchmark::Counter(double(st.range(0)), benchmark::Counter::kIsIterationInvariantRate);
+}
+
+void full_step(benchmark::State& st) {
+    PeerSim sim = make_sim(static_cast<std::size_t>(st.range(0)), static_cast<int>(st.range(1)));
+    sim.run(200); // past the first rebuilds of the settling kick
+    for (auto _ : st) sim.step();
+    st.counters["particle_steps_per_s"] =
+        benchmark::Counter(double(st.range(0)), benchmark::Counter::kIsIterationInvariantRate);
+    st.counters["contacts_per_particle"] =
+        2.0 * double(sim.active_contacts()) / double(st.range(0));
+}
+} // namespace
+
+BENCHMARK(broad_phase)->Arg(1000)->Arg(10000)->Arg(100000)->Unit(benchmark::kMillisecond);
+BENCHMARK(force_pass)->ArgsProduct({{1000, 10000, 100000}, {1, 2}})->Unit(benchmark::kMicrosecond);
+BENCHMARK(full_step)->ArgsProduct({{1000, 10000, 100000}, {1, 2}})->Unit(benchmark::kMicrosecond);
+BENCHMARK_MAIN();
