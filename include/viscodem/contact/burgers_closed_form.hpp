@@ -99,5 +99,58 @@ inline double phase_angle(const BurgersElement& e, double omega) {
     return std::arg(complex_modulus(e, omega));
 }
 
+/// int_0^t G(s) ds: the force per unit velocity after a constant-rate ramp of duration t [N s/m].
+inline double relaxation_integral(const BurgersElement& e, double t) {
+    if (t <= 0.0) return 0.0;
+    const auto c = ode_coefficients(e);
+    const auto r = relaxation_rates(e);
+    const double disc = std::sqrt(c.p1 * c.p1 - 4.0 * c.p2);
+    return ((c.q1 - c.q2 * r.r1) * -std::expm1(-r.r1 * t) / r.r1 -
+            (c.q1 - c.q2 * r.r2) * -std::expm1(-r.r2 * t) / r.r2) /
+           disc;
+}
+
+/// Force under a displacement u0 reached by a constant-rate ramp over [0, t_rise], then held
+/// (the step as a time-stepped code imposes it, t_rise = dt); t_rise = 0 is the step u0 G(t).
+inline double ramp_relaxation(const BurgersElement& e, double u0, double t_rise, double t) {
+    if (t_rise <= 0.0) return t > 0.0 ? u0 * relaxation_function(e, t) : 0.0;
+    return u0 * (relaxation_integral(e, t) - relaxation_integral(e, t - t_rise)) / t_rise;
+}
+
+/// int_0^t J(s) ds [m s / N].
+inline double creep_integral(const BurgersElement& e, double t) {
+    if (t <= 0.0) return 0.0;
+    const double tau = retardation_time(e);
+    return t / e.maxwell_stiffness + 0.5 * t * t / e.maxwell_viscosity +
+           (t + tau * std::expm1(-t / tau)) / e.kelvin_stiffness;
+}
+
+/// Displacement under a force raised linearly to f0 over [0, t_rise], held, and removed
+/// linearly over [t_off, t_off + t_rise] (Boltzmann superposition of four ramps); t_rise = 0 is
+/// creep_recovery.
+inline double ramp_creep_recovery(const BurgersElement& e, double f0, double t_rise, double t_off,
+                                  double t) {
+    if (t_rise <= 0.0) return t > 0.0 ? creep_recovery(e, f0, t_off, t) : 0.0;
+    return f0 / t_rise *
+           (creep_integral(e, t) - creep_integral(e, t - t_rise) - creep_integral(e, t - t_off) +
+            creep_integral(e, t - t_off - t_rise));
+}
+
+/// Integral of G(t)^2 over [0, inf): with a step u0, u0^2 / C_m times it is the energy the
+/// Maxwell dashpot dissipates during the whole relaxation [N^2 s / m^2].
+inline double relaxation_square_integral(const BurgersElement& e) {
+    const auto c = ode_coefficients(e);
+    const auto r = relaxation_rates(e);
+    const double disc = std::sqrt(c.p1 * c.p1 - 4.0 * c.p2);
+    const double a1 = (c.q1 - c.q2 * r.r1) / disc, a2 = (c.q1 - c.q2 * r.r2) / disc;
+    return a1 * a1 / (2.0 * r.r1) - 2.0 * a1 * a2 / (r.r1 + r.r2) + a2 * a2 / (2.0 * r.r2);
+}
+
+/// Energy dissipated per cycle of a steady sinusoidal displacement of amplitude u0:
+/// pi u0^2 E'' (the loop area) [J].
+inline double dissipation_per_cycle(const BurgersElement& e, double u0, double omega) {
+    return std::acos(-1.0) * u0 * u0 * loss_modulus(e, omega);
+}
+
 } // namespace burgers
 } // namespace viscodem
