@@ -72,6 +72,7 @@ struct ContactList {
     std::vector<std::uint32_t> i, j;    ///< pebble pairs, i < j, sorted by (i, j)
     std::vector<State> state, next;     ///< committed and next history
     std::vector<double> effective_mass; ///< per pair, refreshed at each build and run start [kg]
+    std::vector<std::int8_t> image_x, image_y; ///< periodic image of j seen from i, per pair
     std::vector<std::uint32_t> wall_pebble, wall_index; ///< pebble-wall pairs, sorted
     std::vector<State> wall_state, wall_next;
     std::size_t offset = 0;  ///< first slot of this rule in the engine's pair force array
@@ -220,8 +221,7 @@ public:
     /// Evaluates every contact with `dt` since the committed state; commits the new states
     /// (and books the energy) only when `commit`. Leaves the unbalanced loads in the bodies.
     void compute_forces(bool commit, double dt) {
-        a_.update_pebbles();
-        if (needs_rebuild()) rebuild();
+        if (refresh_pebbles_and_check_skin()) rebuild();
         double dissipated = 0.0;
         if (direct_accumulation_) {
             std::fill(a_.body_force.begin(), a_.body_force.end(), Vec2{});
@@ -341,8 +341,11 @@ public:
         bool rebuild_requested = false;
     };
     Checkpoint checkpoint() const {
-        return {time_,           step_,        ledger_,      reference_,
-                wall_reference_, pair_forces_, wall_forces_, rebuild_requested_};
+        std::vector<ContactForce> pairs(pair_force_.size());
+        for (std::size_t k = 0; k < pairs.size(); ++k)
+            pairs[k] = {pair_force_[k], pair_torque_i_[k], pair_torque_j_[k]};
+        return {time_,           step_, ledger_,      reference_,
+                wall_reference_, pairs, wall_forces_, rebuild_requested_};
     }
     /// The contact lists, writable for a restart only: call restore() after changing them.
     template <std::size_t R>
@@ -394,7 +397,14 @@ public:
         ledger_ = c.ledger;
         reference_ = c.reference;
         wall_reference_ = c.wall_reference;
-        pair_forces_ = c.pair_forces;
+        pair_force_.resize(c.pair_forces.size());
+        pair_torque_i_.resize(c.pair_forces.size());
+        pair_torque_j_.resize(c.pair_forces.size());
+        for (std::size_t k = 0; k < c.pair_forces.size(); ++k) {
+            pair_force_[k] = c.pair_forces[k].force_on_i;
+            pair_torque_i_[k] = c.pair_forces[k].torque_i;
+            pair_torque_j_[k] = c.pair_forces[k].torque_j;
+        }
         wall_forces_ = c.wall_forces;
         rebuild_requested_ = c.rebuild_requested;
         // The same CSR gather index rebuild() makes, from the restored lists.
@@ -478,7 +488,7 @@ public:
                 const Vec2 n = dist > 0.0 ? d / dist : Vec2{1.0, 0.0};
                 const double overlap = ri + rj - dist;
                 f(ContactView{R, i, j, false, a_.pebble_position[i] + (ri - 0.5 * overlap) * n, n,
-                              d, overlap, pair_forces_[L.offset + k].force_on_i});
+                              d, overlap, pair_force_[L.offset + k]});
             }
             for (std::size_t k = 0; k < L.wall_pebble.size(); ++k) {
                 const auto p = L.wall_pebble[k];
@@ -585,8 +595,8 @@ private:
         return true;
     }
 
-    /// The force loop of rule R. Periodic: positions are wrapped at each build and move less
-    /// than half a skin between builds, so one conditional shift gives the minimum image.
+    /// The force loop of rule R. Periodic: bodies are wrapped only at builds, so the periodic
+    /// image of each pair is fixed between builds and cached per pair.
     /// Single: every body is one pebble at its centroid (no offsets, body index = pebble index).
     template <std::size_t R, bool Periodic, bool Single>
     double evaluate_pairs(bool commit, double dt) {
@@ -599,8 +609,14 @@ private:
         const std::uint32_t* cj = L.j.data();
         const double* meff = L.effective_mass.data();
         const State* state = L.state.data();
-        State* next = L.next.data();
-        ContactForce* out = pair_forces_.data() + L.offset;
+        // Force slots as columns: one thread writes only the force (read by for_each_contact),
+        // several also the torques their gather needs.
+        Vec2* out_force = pair_force_.data() + L.offset;
+        double* out_torque_i = pair_torque_i_.data() + L.offset;
+        double* out_torque_j = pair_torque_j_.data() + L.offset;
+        // A committing pass updates history in place: each contact is read once, before its
+        // own write, so this equals writing next and swapping. Other passes leave it untouched.
+        State* const new_state = commit ? L.state.data() : L.next.data();
         const Vec2* pos = a_.pebble_position.data();
         const Vec2* off = a_.pebble_offset.data();
         const double* rad = a_.pebble_radius.data();
@@ -609,7 +625,8 @@ private:
         const double* omega = a_.body_angular_velocity.data();
         const double thickness = a_.thickness;
         const Vec2 box = a_.domain.size();
-        const bool px = a_.domain.periodic_x, py = a_.domain.periodic_y;
+        const std::int8_t* image_x = L.image_x.data();
+        const std::int8_t* image_y = L.image_y.data();
         // One thread: accumulate body loads in the loop itself (no gather pass). Several: each
         // contact writes only its own slot, and gather() sums the slots per body.
         const bool direct = direct_accumulation_;
@@ -633,15 +650,16 @@ private:
                 const std::uint32_t i = ci[k], j = cj[k];
                 Vec2 d = pos[j] - pos[i];
                 if constexpr (Periodic) {
-                    if (px) d.x -= d.x > 0.5 * box.x ? box.x : (d.x < -0.5 * box.x ? -box.x : 0.0);
-                    if (py) d.y -= d.y > 0.5 * box.y ? box.y : (d.y < -0.5 * box.y ? -box.y : 0.0);
+                    d.x -= image_x[k] * box.x;
+                    d.y -= image_y[k] * box.y;
                 }
                 const double ri = rad[i], rj = rad[j];
                 const double lim = ri + rj + Law::reach(P, ri, rj);
                 const double dist2 = squared_norm(d);
                 if (dist2 >= lim * lim) {
-                    next[k] = State{};
-                    out[k] = ContactForce{};
+                    new_state[k] = State{};
+                    out_force[k] = Vec2{};
+                    if (!direct) out_torque_i[k] = out_torque_j[k] = 0.0;
                     continue;
                 }
                 const double dist = std::sqrt(dist2);
@@ -667,15 +685,18 @@ private:
                 kin.radius_j = rj;
                 kin.thickness = thickness;
                 const ContactResponse<State> res = Law::evaluate(P, state[k], kin);
-                next[k] = res.state;
+                new_state[k] = res.state;
                 const Vec2 f = res.tangential_force * tan - res.normal_force * nrm;
-                const ContactForce slot{f, cross(arm_i, f), -cross(arm_j, f)};
-                out[k] = slot;
+                const double ti = cross(arm_i, f), tj = -cross(arm_j, f);
+                out_force[k] = f;
                 if (direct) {
                     force[bi] += f;
                     force[bj] -= f;
-                    torque[bi] += slot.torque_i;
-                    torque[bj] += slot.torque_j;
+                    torque[bi] += ti;
+                    torque[bj] += tj;
+                } else {
+                    out_torque_i[k] = ti;
+                    out_torque_j[k] = tj;
                 }
                 e += res.dissipated;
                 ++active;
@@ -690,22 +711,29 @@ private:
             active += part_n[t];
         }
         L.active = active;
-        if (commit) {
-            L.state.swap(L.next);
-            L.dissipated += e;
-        }
+        if (commit) L.dissipated += e;
         return e;
     }
 
-    /// Effective masses of all pairs from the current body masses (mass scaling changes them).
+    /// Per-pair caches: effective masses from the current body masses (mass scaling changes
+    /// them) and periodic images from the current positions.
     void refresh_effective_masses() {
-        direct_accumulation_ = threads_ == 1 || pair_forces_.size() < 4096;
+        direct_accumulation_ = threads_ == 1 || pair_force_.size() < 4096;
         for_each_rule([&](auto r) {
             auto& L = std::get<decltype(r)::value>(lists_);
             L.effective_mass.resize(L.i.size());
-            for (std::size_t k = 0; k < L.i.size(); ++k)
+            L.image_x.assign(L.i.size(), 0);
+            L.image_y.assign(L.i.size(), 0);
+            const Vec2 box = a_.domain.size();
+            for (std::size_t k = 0; k < L.i.size(); ++k) {
                 L.effective_mass[k] =
                     effective_mass(a_.pebble_body[L.i[k]], a_.pebble_body[L.j[k]]);
+                const Vec2 d = a_.pebble_position[L.j[k]] - a_.pebble_position[L.i[k]];
+                if (a_.domain.periodic_x)
+                    L.image_x[k] = static_cast<std::int8_t>(std::nearbyint(d.x / box.x));
+                if (a_.domain.periodic_y)
+                    L.image_y[k] = static_cast<std::int8_t>(std::nearbyint(d.y / box.y));
+            }
         });
     }
 
@@ -771,7 +799,9 @@ private:
 
     void gather() {
         const std::size_t nb = a_.body_count();
-        const ContactForce* rec = pair_forces_.data();
+        const Vec2* rec_force = pair_force_.data();
+        const double* rec_torque_i = pair_torque_i_.data();
+        const double* rec_torque_j = pair_torque_j_.data();
         const std::uint32_t* start = gather_start_.data();
         const std::uint32_t* entry = gather_entry_.data();
         Vec2* force = a_.body_force.data();
@@ -783,11 +813,11 @@ private:
             for (std::uint32_t e = start[b]; e < start[b + 1]; ++e) {
                 const std::uint32_t slot = entry[e] >> 1;
                 if (entry[e] & 1u) {
-                    f -= rec[slot].force_on_i;
-                    t += rec[slot].torque_j;
+                    f -= rec_force[slot];
+                    t += rec_torque_j[slot];
                 } else {
-                    f += rec[slot].force_on_i;
-                    t += rec[slot].torque_i;
+                    f += rec_force[slot];
+                    t += rec_torque_i[slot];
                 }
             }
             force[b] = f;
@@ -795,21 +825,27 @@ private:
         }
     }
 
-    bool needs_rebuild() const {
-        if (rebuild_requested_) return true;
+    /// Pebbles follow their bodies; true when the largest displacement since the last build
+    /// exceeds half the skin. Bodies are wrapped into a periodic box only at builds, so a plain
+    /// difference to the reference is the displacement. One pass for lone discs.
+    bool refresh_pebbles_and_check_skin() {
         const double lim2 = 0.25 * skin_ * skin_;
         const std::size_t n = a_.pebble_count();
-        const Vec2* pos = a_.pebble_position.data();
         const Vec2* ref = reference_.data();
+        Vec2* pos = a_.pebble_position.data();
         double worst = 0.0;
-        if (a_.domain.any_periodic()) {
-            for (std::size_t p = 0; p < n; ++p)
-                worst = std::max(worst, squared_norm(a_.domain.minimum_image(pos[p] - ref[p])));
+        if (a_.all_single_pebble_bodies()) {
+            const Vec2* body = a_.body_position.data();
+            for (std::size_t p = 0; p < n; ++p) {
+                pos[p] = body[p];
+                worst = std::max(worst, squared_norm(body[p] - ref[p]));
+            }
         } else {
+            a_.update_pebbles();
             for (std::size_t p = 0; p < n; ++p)
                 worst = std::max(worst, squared_norm(pos[p] - ref[p]));
         }
-        if (worst > lim2) return true;
+        if (rebuild_requested_ || worst > lim2) return true;
         for (std::size_t w = 0; w < a_.walls.size(); ++w)
             if (squared_norm(a_.walls[w].displacement - wall_reference_[w]) > lim2) return true;
         return false;
@@ -909,7 +945,9 @@ private:
             wall_offsets_[R] = wall_total;
             wall_total += L.wall_pebble.size();
         });
-        pair_forces_.assign(pair_total, ContactForce{});
+        pair_force_.assign(pair_total, Vec2{});
+        pair_torque_i_.assign(pair_total, 0.0);
+        pair_torque_j_.assign(pair_total, 0.0);
         wall_forces_.assign(wall_total, ContactForce{});
 
         // Body -> force slots (CSR), in slot order so the gather streams.
@@ -1028,7 +1066,9 @@ private:
     typename detail::contact_lists<rules>::type lists_;
     std::array<std::size_t, rule_count> wall_offsets_{};
     std::array<double, phase::max_phases> phase_stiffness_{};
-    std::vector<ContactForce> pair_forces_, wall_forces_;
+    std::vector<Vec2> pair_force_;                      ///< per pair slot, force on pebble i
+    std::vector<double> pair_torque_i_, pair_torque_j_; ///< per pair slot, filled when gathering
+    std::vector<ContactForce> wall_forces_;
     std::vector<std::uint32_t> gather_start_, gather_entry_;
     std::vector<PebblePair> pairs_;
     std::vector<PebbleWallPair> wall_pairs_;

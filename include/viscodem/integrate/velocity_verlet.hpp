@@ -15,8 +15,7 @@ struct VelocityVerlet {
             e.compute_forces(false, 0.0); // a(0) without advancing any history
             primed = true;
         }
-        detail::kick(e.assembly(), 0.5 * dt);
-        detail::drift(e.assembly(), dt);
+        detail::kick_drift(e.assembly(), 0.5 * dt, dt);
         e.compute_forces(true, dt);
         detail::kick(e.assembly(), 0.5 * dt);
     }
