@@ -1,0 +1,635 @@
+#pragma once
+// A sample from a segmented micrograph: a phase-map PNG (one RGB colour per phase), an optional
+// 16-bit grain-label PNG and a JSON beside them (pixel size, phase colours).
+//
+//   quartz   one rigid clump per grain label (per 4-connected quartz region without labels),
+//            filled with pebbles by fill_pixels (clump.hpp) at the resolution quartz_fill
+//            (max_radius in px sets the count); with match_area the radii then grow by a common
+//            amount (<= max_dilation px) so the union area equals the grain's pixel area: the
+//            quartz mass is kept. Mass properties are those of the pebble union (exact);
+//   bitumen  discs centred on bitumen pixels: a hexagonal lattice of radius bitumen_radius_px
+//            (spacing a = r sqrt(2 pi / sqrt 3): disc area = cell area, neighbours overlap by
+//            0.095 r), then, largest hole first, discs down to bitumen_min_fraction r in what is
+//            left, until
+//            their area equals the bitumen pixel area (the bitumen mass is kept) or no room is
+//            left. Discs may cover water pixels and quartz pixels no pebble covers;
+//   water    not particles. Each 8-connected water region is recorded (area, pixels, the
+//            pebbles it wets, the pairs of wetted pebbles of different bodies within
+//            bridge_gap_px of each other): the candidate liquid bridges. The caller sets the
+//            bridge volume V_b = (total water area x t) / number of bridges (PHYSICS.md §7, §9);
+//   air      void.
+// Every initial overlap stays within max_overlap (0.2) of the smaller radius for bitumen discs
+// and within quartz_max_overlap (0.05) between quartz pebbles of different grains and at the
+// box edge, so the engine accepts the sample with Settings::max_initial_overlap = max_overlap.
+// Those overlaps are a pre-stress (far above the contact forces of a 100 kPa consolidation):
+// relax them (LocalDamping, walls held) before loading.
+// Phase fractions (MicrographSample::sample_fractions) are particle areas over the box area;
+// with the defaults the shipped 1000 x 750 px image gives quartz 0.661 / 0.662, bitumen
+// 0.297 / 0.306, air 0.019 / 0.009 (sample / image). Thin bitumen films (narrower than about
+// 2 bitumen radii) hold few discs: without water films beside them, bitumen comes out short.
+// Coordinates: x to the right, y up; pixel (px, py) of the (cropped) image, py counted from the
+// top, has its centre at ((px + 0.5) s, (H − py − 0.5) s), s the pixel size. The box is
+// [0, W s] x [0, H s]; no walls are added.
+//
+// Uses io/png.hpp: define VISCODEM_PNG_IMPLEMENTATION in exactly one .cpp (see png.hpp).
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <filesystem>
+#include <numbers>
+#include <queue>
+#include <span>
+#include <string>
+#include <unordered_map>
+#include <utility>
+#include <vector>
+
+#include "viscodem/core/assembly.hpp"
+#include "viscodem/core/error.hpp"
+#include "viscodem/io/json.hpp"
+#include "viscodem/io/png.hpp"
+#include "viscodem/sample/clump.hpp"
+
+namespace viscodem {
+
+using Rgb = std::array<std::uint8_t, 3>;
+
+/// Phase colours, in the order of the phase codes used here: quartz, bitumen, water, air.
+struct PhaseColours {
+    Rgb quartz{205, 200, 190};
+    Rgb bitumen{25, 22, 20};
+    Rgb water{40, 110, 230};
+    Rgb air{255, 255, 255};
+};
+
+/// Area fractions of the four phases [-].
+struct PhaseFractions {
+    double quartz = 0.0, bitumen = 0.0, water = 0.0, air = 0.0;
+};
+
+/// What the JSON beside a micrograph says. Paths are resolved against the JSON's folder.
+struct MicrographInfo {
+    std::string image;         ///< phase map PNG
+    std::string grain_labels;  ///< 16-bit label PNG; empty: none
+    double pixel_size = 0.0;   ///< [m]
+    int width = 0, height = 0; ///< [px] as stated (0: not stated)
+    PhaseColours colours;
+    bool synthetic = false; ///< the JSON says the data are synthetic
+};
+
+inline MicrographInfo read_micrograph_json(const std::string& path) {
+    const Json j = Json::read(path);
+    const std::filesystem::path dir = std::filesystem::path(path).parent_path();
+    MicrographInfo m;
+    m.image = (dir / j.at("image").string()).string();
+    if (j.has("grain_labels") && j.at("grain_labels").kind() != Json::Kind::null)
+        m.grain_labels = (dir / j.at("grain_labels").string()).string();
+    m.pixel_size = j.at("pixel_size_m").number();
+    require_positive(j.at("pixel_size_m").where() + " [m]", m.pixel_size);
+    if (j.has("width_px")) m.width = int(j.at("width_px").number());
+    if (j.has("height_px")) m.height = int(j.at("height_px").number());
+    if (j.has("synthetic")) m.synthetic = j.at("synthetic").boolean();
+    const Json& ph = j.at("phases");
+    const auto colour = [&](const char* name) {
+        const Json& c = ph.at(name);
+        require(c.kind() == Json::Kind::array && c.size() == 3,
+                c.where() + " must be an array of 3 values [R, G, B]");
+        Rgb rgb{};
+        for (std::size_t k = 0; k < 3; ++k) {
+            const double v = c[k].number();
+            if (!(v >= 0 && v <= 255 && v == std::floor(v)))
+                throw input_error(
+                    detail::concat(c[k].where(), " must be an integer in [0, 255], got ", v));
+            rgb[k] = std::uint8_t(v);
+        }
+        return rgb;
+    };
+    m.colours = {colour("quartz"), colour("bitumen"), colour("water"), colour("air")};
+    for (const auto& [key, value] : ph.members())
+        if (key != "quartz" && key != "bitumen" && key != "water" && key != "air")
+            throw input_error(detail::concat(value.where(), ": unknown phase '", key,
+                                             "' (known: quartz, bitumen, water, air)"));
+    return m;
+}
+
+struct MicrographOptions {
+    /// Quartz pebbles, lengths in pixels: the resolution. The default gives about 2500 pebbles
+    /// for the shipped 1000 x 750 px image.
+    FillOptions quartz_fill{.max_radius = 20.0,
+                            .min_radius = 2.5,
+                            .coverage = 0.95,
+                            .max_pebbles = 24,
+                            .match_area = true,
+                            .max_dilation = 1.5};
+    double bitumen_radius_px = 7.0;    ///< bitumen disc radius [px]: the largest
+    double bitumen_min_fraction = 0.3; ///< smallest bitumen disc, as a fraction of the largest
+    /// Largest initial overlap of a bitumen disc (with quartz, another disc or the box edge), as
+    /// a fraction of the smaller radius. Construct the Simulation with
+    /// Settings::max_initial_overlap >= this. 0.2 keeps the phase fractions of the shipped
+    /// image within 1 point; 0.1 leaves the bitumen about 4 points short (thin films between
+    /// grains hold few discs). Overlaps are a pre-stress: relax them before loading.
+    double max_overlap = 0.2;
+    /// Largest initial overlap between quartz pebbles of different grains and with the box
+    /// edge (stiff contacts: keep it small) [-].
+    double quartz_max_overlap = 0.05;
+    double bridge_gap_px = 2.0;     ///< wetted pebbles closer than this make a candidate bridge
+    double quartz_density = 2650.0; ///< [kg/m^3] PHYSICS.md §9
+    double bitumen_density = 1010.0;
+    double thickness = 1.0;   ///< [m]
+    int colour_tolerance = 0; ///< largest per-channel difference still matching a phase colour
+    /// Crop [px] (from the top-left corner); crop_width = 0: the whole image.
+    int crop_x = 0, crop_y = 0, crop_width = 0, crop_height = 0;
+
+    /// A few hundred pebbles: the centre 300 x 225 px of the image (about 1/11 of its area).
+    static MicrographOptions quick(int image_width, int image_height) {
+        MicrographOptions o;
+        o.crop_width = std::min(300, image_width);
+        o.crop_height = std::min(225, image_height);
+        o.crop_x = (image_width - o.crop_width) / 2;
+        o.crop_y = (image_height - o.crop_height) / 2;
+        return o;
+    }
+
+    void validate() const {
+        quartz_fill.validate();
+        require_positive("bitumen_radius_px", bitumen_radius_px);
+        require(
+            bitumen_min_fraction > 0.0 && bitumen_min_fraction <= 1.0,
+            detail::concat("bitumen_min_fraction must be in (0, 1], got ", bitumen_min_fraction));
+        require(max_overlap >= 0.0 && max_overlap < 1.0,
+                detail::concat("max_overlap must be in [0, 1), got ", max_overlap));
+        require(quartz_max_overlap >= 0.0 && quartz_max_overlap < 1.0,
+                detail::concat("quartz_max_overlap must be in [0, 1), got ", quartz_max_overlap));
+        require_non_negative("bridge_gap_px", bridge_gap_px);
+        require_positive("quartz_density [kg/m^3]", quartz_density);
+        require_positive("bitumen_density [kg/m^3]", bitumen_density);
+        require_positive("thickness [m]", thickness);
+        require(colour_tolerance >= 0 && colour_tolerance < 128,
+                detail::concat("colour_tolerance must be in [0, 128), got ", colour_tolerance));
+        require(crop_x >= 0 && crop_y >= 0 && crop_width >= 0 && crop_height >= 0,
+                "crop offsets and sizes must be >= 0");
+    }
+};
+
+/// A connected water region and what it wets.
+struct WaterRegion {
+    double area = 0.0;                 ///< [m^2]
+    Vec2 centroid{};                   ///< [m]
+    std::vector<Vec2> pixels;          ///< pixel centres [m], for drawing
+    std::vector<std::uint32_t> wetted; ///< pebbles within one pixel of the region
+    /// Pebble pairs (i < j, different bodies, both wetted) with a gap below bridge_gap_px.
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> bridges;
+};
+
+struct MicrographSample {
+    Assembly assembly; ///< clumps first (one body per grain), then bitumen discs
+    Vec2 lower{}, upper{};
+    double pixel_size = 0.0;
+    std::vector<WaterRegion> water;
+    double water_area = 0.0;          ///< [m^2]
+    std::size_t grains = 0;           ///< clumps made
+    std::size_t grains_too_small = 0; ///< grains thinner than 2 min_radius: left out
+    std::size_t quartz_pebbles = 0, bitumen_discs = 0;
+    PhaseFractions image_fractions; ///< pixel counts of the (cropped) image
+    /// Particle areas over the box area: quartz = sum of the clumps' union areas, bitumen =
+    /// sum of pi r^2 (the mass fractions divided by rho t), water = recorded water area,
+    /// air = the rest (void).
+    PhaseFractions sample_fractions;
+};
+
+namespace detail {
+/// Largest r with overlap(r, r_other, d) <= m min(r, r_other).
+inline double admissible_radius(double r_other, double d, double m) {
+    if (d >= (2.0 - m) * r_other) return d - (1.0 - m) * r_other; // r >= r_other branch
+    return std::max(0.0, (d - r_other) / (1.0 - m));
+}
+
+/// Cell hash of discs in pixel units.
+struct DiscGrid {
+    double cell = 1.0;
+    std::unordered_map<std::int64_t, std::vector<std::uint32_t>> cells;
+    static std::int64_t key(std::int64_t x, std::int64_t y) { return (x << 32) ^ (y & 0xFFFFFFFF); }
+    void insert(Vec2 c, std::uint32_t id) {
+        cells[key(std::int64_t(std::floor(c.x / cell)), std::int64_t(std::floor(c.y / cell)))]
+            .push_back(id);
+    }
+    /// Calls f(id) for discs in the cells within `reach` of c.
+    template <class F>
+    void near(Vec2 c, double reach, F&& f) const {
+        const auto x0 = std::int64_t(std::floor((c.x - reach) / cell)),
+                   x1 = std::int64_t(std::floor((c.x + reach) / cell));
+        const auto y0 = std::int64_t(std::floor((c.y - reach) / cell)),
+                   y1 = std::int64_t(std::floor((c.y + reach) / cell));
+        for (auto y = y0; y <= y1; ++y)
+            for (auto x = x0; x <= x1; ++x) {
+                const auto it = cells.find(key(x, y));
+                if (it != cells.end())
+                    for (auto id : it->second) f(id);
+            }
+    }
+};
+} // namespace detail
+
+/// Builds the sample from the phase map and, when not null, the grain labels.
+inline MicrographSample sample_from_micrograph(const RgbImage& phases, const GreyImage16* labels,
+                                               const MicrographInfo& info,
+                                               const MicrographOptions& opt) {
+    opt.validate();
+    require_positive("micrograph pixel size [m]", info.pixel_size);
+    if (info.width && info.height && (info.width != phases.width || info.height != phases.height))
+        throw input_error(detail::concat("micrograph '", info.image, "' is ", phases.width, " x ",
+                                         phases.height, " px, its JSON says ", info.width, " x ",
+                                         info.height));
+    if (labels && (labels->width != phases.width || labels->height != phases.height))
+        throw input_error(detail::concat("grain labels '", info.grain_labels, "' are ",
+                                         labels->width, " x ", labels->height,
+                                         " px but the phase map '", info.image, "' is ",
+                                         phases.width, " x ", phases.height, " px"));
+    const int cx = opt.crop_x, cy = opt.crop_y;
+    const int W = opt.crop_width ? opt.crop_width : phases.width - cx;
+    const int H = opt.crop_height ? opt.crop_height : phases.height - cy;
+    require(W > 0 && H > 0 && cx + W <= phases.width && cy + H <= phases.height,
+            detail::concat("crop (", cx, ", ", cy, ") size ", W, " x ", H, " px is not inside the ",
+                           phases.width, " x ", phases.height, " px image"));
+    const double s = info.pixel_size;
+
+    // Phase codes: 0 quartz, 1 bitumen, 2 water, 3 air.
+    const std::array<Rgb, 4> col{info.colours.quartz, info.colours.bitumen, info.colours.water,
+                                 info.colours.air};
+    std::vector<std::uint8_t> code(std::size_t(W) * H);
+    std::array<std::size_t, 4> count{};
+    for (int y = 0; y < H; ++y)
+        for (int x = 0; x < W; ++x) {
+            int found = -1;
+            for (int p = 0; p < 4 && found < 0; ++p) {
+                bool ok = true;
+                for (int c = 0; c < 3; ++c)
+                    ok = ok && std::abs(int(phases.channel(cx + x, cy + y, c)) - int(col[p][c])) <=
+                                   opt.colour_tolerance;
+                if (ok) found = p;
+            }
+            if (found < 0) {
+                const auto ch = [&](int c) { return int(phases.channel(cx + x, cy + y, c)); };
+                throw input_error(detail::concat(
+                    "micrograph '", info.image, "': pixel (", cx + x, ", ", cy + y,
+                    ") has colour (", ch(0), ", ", ch(1), ", ", ch(2),
+                    "), which matches no phase colour (quartz (", int(col[0][0]), ", ",
+                    int(col[0][1]), ", ", int(col[0][2]), "), bitumen (", int(col[1][0]), ", ",
+                    int(col[1][1]), ", ", int(col[1][2]), "), water (", int(col[2][0]), ", ",
+                    int(col[2][1]), ", ", int(col[2][2]), "), air (", int(col[3][0]), ", ",
+                    int(col[3][1]), ", ", int(col[3][2]), "))"));
+            }
+            code[std::size_t(y) * W + x] = std::uint8_t(found);
+            ++count[std::size_t(found)];
+        }
+    MicrographSample out;
+    out.pixel_size = s;
+    out.lower = {0.0, 0.0};
+    out.upper = {W * s, H * s};
+    out.assembly.thickness = opt.thickness;
+    const double npx = double(W) * H;
+    out.image_fractions = {count[0] / npx, count[1] / npx, count[2] / npx, count[3] / npx};
+
+    // Grain id per quartz pixel: the label, or a 4-connected region.
+    std::vector<std::int32_t> grain(code.size(), -1);
+    std::int32_t n_grains = 0;
+    const auto flood = [&](std::uint8_t phase_code, std::vector<std::int32_t>& id, bool eight) {
+        std::int32_t n = 0;
+        std::vector<std::size_t> stack;
+        for (std::size_t k = 0; k < code.size(); ++k) {
+            if (code[k] != phase_code || id[k] >= 0) continue;
+            id[k] = n;
+            stack.push_back(k);
+            while (!stack.empty()) {
+                const std::size_t q = stack.back();
+                stack.pop_back();
+                const int qx = int(q % std::size_t(W)), qy = int(q / std::size_t(W));
+                for (int dy = -1; dy <= 1; ++dy)
+                    for (int dx = -1; dx <= 1; ++dx) {
+                        if ((dx == 0 && dy == 0) || (!eight && dx != 0 && dy != 0)) continue;
+                        const int x = qx + dx, y = qy + dy;
+                        if (x < 0 || y < 0 || x >= W || y >= H) continue;
+                        const std::size_t r = std::size_t(y) * W + x;
+                        if (code[r] == phase_code && id[r] < 0) {
+                            id[r] = n;
+                            stack.push_back(r);
+                        }
+                    }
+            }
+            ++n;
+        }
+        return n;
+    };
+    if (labels) {
+        std::unordered_map<std::uint16_t, std::int32_t> index;
+        for (int y = 0; y < H; ++y)
+            for (int x = 0; x < W; ++x) {
+                const std::size_t k = std::size_t(y) * W + x;
+                if (code[k] != 0) continue;
+                const std::uint16_t l = labels->at(cx + x, cy + y);
+                if (l == 0)
+                    throw input_error(detail::concat("grain labels '", info.grain_labels,
+                                                     "': quartz pixel (", cx + x, ", ", cy + y,
+                                                     ") has label 0 (outside any grain)"));
+                const auto [it, fresh] = index.try_emplace(l, n_grains);
+                if (fresh) ++n_grains;
+                grain[k] = it->second;
+            }
+    } else {
+        n_grains = flood(0, grain, false);
+    }
+
+    // Fill each grain.
+    struct Box {
+        int x0 = 1 << 30, y0 = 1 << 30, x1 = -1, y1 = -1;
+    };
+    std::vector<Box> box(static_cast<std::size_t>(n_grains));
+    for (int y = 0; y < H; ++y)
+        for (int x = 0; x < W; ++x) {
+            const auto g = grain[std::size_t(y) * W + x];
+            if (g < 0) continue;
+            Box& b = box[std::size_t(g)];
+            b = {std::min(b.x0, x), std::min(b.y0, y), std::max(b.x1, x), std::max(b.y1, y)};
+        }
+    std::vector<std::vector<PebbleSpec>> grain_pebbles(
+        static_cast<std::size_t>(n_grains)); // pixel units
+    for (std::int32_t g = 0; g < n_grains; ++g) {
+        const Box& b = box[std::size_t(g)];
+        const int bw = b.x1 - b.x0 + 1, bh = b.y1 - b.y0 + 1;
+        std::vector<std::uint8_t> mask(std::size_t(bw) * bh, 0);
+        for (int y = 0; y < bh; ++y)
+            for (int x = 0; x < bw; ++x)
+                mask[std::size_t(y) * bw + x] = grain[std::size_t(b.y0 + y) * W + (b.x0 + x)] == g;
+        auto peb = fill_pixels(mask, bw, bh, opt.quartz_fill, phase::quartz);
+        for (auto& p : peb) p.center += Vec2{double(b.x0), double(b.y0)};
+        grain_pebbles[std::size_t(g)] = std::move(peb);
+    }
+
+    // Pebbles of different grains may overlap where their outlines touch (staircase outlines,
+    // dilation): shrink the larger of a pair that overlaps by more than max_overlap of the
+    // smaller radius.
+    const double m = opt.max_overlap * (1.0 - 1e-6); // round-off margin to the engine's test
+    const double mq = opt.quartz_max_overlap * (1.0 - 1e-6);
+    detail::DiscGrid qgrid{2.0 * (opt.quartz_fill.max_radius + opt.quartz_fill.max_dilation), {}};
+    std::vector<std::pair<std::int32_t, std::uint32_t>> qref;
+    for (std::int32_t g = 0; g < n_grains; ++g)
+        for (std::uint32_t k = 0; k < grain_pebbles[std::size_t(g)].size(); ++k) {
+            qgrid.insert(grain_pebbles[std::size_t(g)][k].center, std::uint32_t(qref.size()));
+            qref.push_back({g, k});
+        }
+    const auto qpeb = [&](std::uint32_t id) -> PebbleSpec& {
+        return grain_pebbles[std::size_t(qref[id].first)][qref[id].second];
+    };
+    for (std::uint32_t id = 0; id < qref.size(); ++id)
+        qgrid.near(qpeb(id).center,
+                   2.0 * (opt.quartz_fill.max_radius + opt.quartz_fill.max_dilation),
+                   [&](std::uint32_t o) {
+                       if (o <= id || qref[o].first == qref[id].first) return;
+                       PebbleSpec &a = qpeb(id), &b = qpeb(o);
+                       const double d = norm(a.center - b.center);
+                       if (a.radius + b.radius - d <= mq * std::min(a.radius, b.radius)) return;
+                       PebbleSpec& big = a.radius >= b.radius ? a : b;
+                       const PebbleSpec& other = a.radius >= b.radius ? b : a;
+                       big.radius = std::max(0.05 * big.radius,
+                                             detail::admissible_radius(other.radius, d, mq));
+                   });
+
+    for (std::uint32_t id = 0; id < qref.size(); ++id) { // the box edges, as walls
+        PebbleSpec& q = qpeb(id);
+        const double edge = std::min({q.center.x, q.center.y, W - q.center.x, H - q.center.y});
+        q.radius = std::min(q.radius, edge / (1.0 - mq));
+    }
+
+    const auto world = [&](Vec2 px) { return Vec2{px.x * s, (H - px.y) * s}; };
+    double quartz_area = 0.0;
+    for (std::int32_t g = 0; g < n_grains; ++g) {
+        const auto& peb = grain_pebbles[std::size_t(g)];
+        if (peb.empty()) {
+            ++out.grains_too_small;
+            continue;
+        }
+        std::vector<PebbleSpec> w;
+        for (const auto& p : peb) w.push_back({world(p.center), p.radius * s, phase::quartz});
+        const MassProperties mp = clump_mass_properties(w, opt.quartz_density, opt.thickness);
+        quartz_area += mp.mass / (opt.quartz_density * opt.thickness);
+        out.assembly.add_rigid_body(w, mp);
+        ++out.grains;
+        out.quartz_pebbles += w.size();
+    }
+
+    // Bitumen discs (pixel units), placed until their area equals the bitumen pixel area.
+    // First a hexagonal lattice of radius r_b and spacing a = r_b sqrt(2 pi / sqrt 3): disc area
+    // = cell area, so open bitumen keeps its area; lattice neighbours overlap by 0.095 r_b.
+    // Then the largest holes left, down to bitumen_min_fraction r_b. A disc goes wherever the
+    // admissible radius (every overlap within max_overlap of the smaller radius, box edges as
+    // walls) allows.
+    const double rb = opt.bitumen_radius_px;
+    const double target_bitumen = double(count[1]);
+    const double reach = 2.0 * rb + opt.quartz_fill.max_radius + opt.quartz_fill.max_dilation;
+    detail::DiscGrid bgrid{reach, {}};
+    std::vector<PebbleSpec> bdiscs;
+    const auto admissible = [&](Vec2 c) {
+        double r = std::min({c.x, c.y, W - c.x, H - c.y}) / (1.0 - m);
+        r = std::min(r, rb);
+        qgrid.near(c, reach, [&](std::uint32_t o) {
+            const PebbleSpec& q = qpeb(o);
+            r = std::min(r, detail::admissible_radius(q.radius, norm(q.center - c), m));
+        });
+        bgrid.near(c, reach, [&](std::uint32_t o) {
+            r = std::min(
+                r, detail::admissible_radius(bdiscs[o].radius, norm(bdiscs[o].center - c), m));
+        });
+        return r;
+    };
+    double bitumen_px = 0.0;
+    std::vector<double> free(code.size(), 0.0);
+    const auto place = [&](Vec2 c, double r) {
+        bgrid.insert(c, std::uint32_t(bdiscs.size()));
+        bdiscs.push_back({c, r, phase::bitumen});
+        bitumen_px += std::numbers::pi * r * r;
+        const int R = int(std::ceil(r + 2.0 * rb));
+        const int x = int(c.x), y = int(c.y);
+        for (int yy = std::max(0, y - R); yy <= std::min(H - 1, y + R); ++yy)
+            for (int xx = std::max(0, x - R); xx <= std::min(W - 1, x + R); ++xx) {
+                const std::size_t q = std::size_t(yy) * W + xx;
+                if (code[q] != 1) continue;
+                const double d = std::hypot(xx + 0.5 - c.x, yy + 0.5 - c.y);
+                free[q] = std::min(free[q], detail::admissible_radius(r, d, m) + 1e-9);
+            }
+    };
+    std::vector<std::uint32_t> order;
+    for (int y = 0; y < H; ++y)
+        for (int x = 0; x < W; ++x) {
+            const std::size_t k = std::size_t(y) * W + x;
+            if (code[k] != 1) continue;
+            free[k] = admissible({x + 0.5, y + 0.5}) + 1e-9;
+            order.push_back(std::uint32_t(k));
+        }
+    const double a = rb * std::sqrt(2.0 * std::numbers::pi / std::sqrt(3.0));
+    for (int j = 0; (j + 0.5) * a * std::sqrt(3.0) / 2.0 < H && bitumen_px < target_bitumen; ++j)
+        for (int i = 0; bitumen_px < target_bitumen; ++i) {
+            const Vec2 c{(i + 0.5 + 0.5 * (j & 1)) * a, (j + 0.5) * a * std::sqrt(3.0) / 2.0};
+            if (c.x >= W) break;
+            if (code[std::size_t(c.y) * W + std::size_t(c.x)] != 1) continue;
+            if (admissible(c) >= rb) place(c, rb);
+        }
+    // Largest hole first: free[k] is the exact admissible radius at pixel k (kept up to date by
+    // place), so the heap pops the pixel that takes the largest disc; entries made stale by a
+    // later disc go back in with their new value.
+    const double r_min = opt.bitumen_min_fraction * rb;
+    std::priority_queue<std::pair<double, std::uint32_t>> heap;
+    for (const auto k : order)
+        if (free[k] >= r_min) heap.push({free[k], k});
+    while (!heap.empty() && bitumen_px < target_bitumen) {
+        const auto [bound, k] = heap.top();
+        heap.pop();
+        if (bound > free[k]) {
+            if (free[k] >= r_min) heap.push({free[k], k});
+            continue;
+        }
+        const Vec2 c{double(k % std::size_t(W)) + 0.5, double(k / std::size_t(W)) + 0.5};
+        double r = std::min(admissible(c), rb);
+        if (r < r_min) continue;
+        // The last disc only as large as the remaining area asks (not below the floor).
+        const double rest = std::sqrt((target_bitumen - bitumen_px) / std::numbers::pi);
+        r = std::max(std::min(r, rest), r_min);
+        place(c, r);
+    }
+    double bitumen_area = 0.0;
+    for (const auto& p : bdiscs) {
+        out.assembly.add_disc({.center = world(p.center),
+                               .radius = p.radius * s,
+                               .density = opt.bitumen_density,
+                               .phase = phase::bitumen});
+        bitumen_area += std::numbers::pi * p.radius * p.radius * s * s;
+        ++out.bitumen_discs;
+    }
+
+    // Water regions and what they wet.
+    std::vector<std::int32_t> wid(code.size(), -1);
+    const std::int32_t n_water = flood(2, wid, true);
+    out.water.resize(std::size_t(n_water));
+    Assembly& as = out.assembly;
+    detail::DiscGrid all{2.0 * std::max(rb, opt.quartz_fill.max_radius) * s, {}};
+    double r_max = 0.0;
+    for (std::uint32_t p = 0; p < as.pebble_count(); ++p) {
+        all.insert(as.pebble_position[p], p);
+        r_max = std::max(r_max, as.pebble_radius[p]);
+    }
+    std::vector<std::int32_t> seen(as.pebble_count(), -1);
+    for (int y = 0; y < H; ++y)
+        for (int x = 0; x < W; ++x) {
+            const auto w = wid[std::size_t(y) * W + x];
+            if (w < 0) continue;
+            WaterRegion& reg = out.water[std::size_t(w)];
+            const Vec2 c = world({x + 0.5, y + 0.5});
+            reg.pixels.push_back(c);
+            reg.area += s * s;
+            reg.centroid += c;
+            all.near(c, r_max + s, [&](std::uint32_t p) {
+                if (seen[p] == w) return;
+                if (norm(as.pebble_position[p] - c) <= as.pebble_radius[p] + s) {
+                    seen[p] = w;
+                    reg.wetted.push_back(p);
+                }
+            });
+        }
+    for (auto& reg : out.water) {
+        reg.centroid = reg.centroid / double(reg.pixels.size());
+        out.water_area += reg.area;
+        std::sort(reg.wetted.begin(), reg.wetted.end());
+        for (std::size_t u = 0; u < reg.wetted.size(); ++u)
+            for (std::size_t v = u + 1; v < reg.wetted.size(); ++v) {
+                const auto i = reg.wetted[u], j = reg.wetted[v];
+                if (as.pebble_body[i] == as.pebble_body[j]) continue;
+                const double gap = norm(as.pebble_position[j] - as.pebble_position[i]) -
+                                   as.pebble_radius[i] - as.pebble_radius[j];
+                if (gap < opt.bridge_gap_px * s) reg.bridges.push_back({i, j});
+            }
+    }
+    const double box_area = W * s * H * s;
+    out.sample_fractions = {quartz_area / box_area, bitumen_area / box_area,
+                            out.water_area / box_area,
+                            1.0 - (quartz_area + bitumen_area + out.water_area) / box_area};
+    return out;
+}
+
+/// Reads the JSON, the phase map and (when the JSON names one) the label map, and builds the
+/// sample.
+inline MicrographSample sample_from_micrograph(const std::string& json_path,
+                                               const MicrographOptions& opt) {
+    const MicrographInfo info = read_micrograph_json(json_path);
+    const RgbImage img = read_png_rgb(info.image);
+    if (info.grain_labels.empty()) return sample_from_micrograph(img, nullptr, info, opt);
+    const GreyImage16 labels = read_png_grey16(info.grain_labels);
+    return sample_from_micrograph(img, &labels, info, opt);
+}
+
+/// Rasterises the assembly at `pixel_size` [m] into a PNG coloured by phase (pixel centres
+/// inside a pebble take its phase; quartz drawn over bitumen over water) and returns the
+/// fractions of the raster. The frame is [lower, upper], or the bounding box of pebbles and
+/// walls when lower == upper. Water regions, when given, are drawn from their pixels.
+inline PhaseFractions write_phase_png(const Assembly& a, const std::string& path, double pixel_size,
+                                      std::span<const WaterRegion> water = {}, Vec2 lower = {},
+                                      Vec2 upper = {}, const PhaseColours& colours = {}) {
+    require_positive("phase PNG pixel size [m]", pixel_size);
+    if (lower == upper) {
+        require(a.pebble_count() > 0 || !a.walls.empty(), "write_phase_png: empty assembly");
+        lower = {1e300, 1e300};
+        upper = {-1e300, -1e300};
+        const auto take = [&](Vec2 lo, Vec2 hi) {
+            lower = {std::min(lower.x, lo.x), std::min(lower.y, lo.y)};
+            upper = {std::max(upper.x, hi.x), std::max(upper.y, hi.y)};
+        };
+        for (std::size_t p = 0; p < a.pebble_count(); ++p) {
+            const Vec2 r{a.pebble_radius[p], a.pebble_radius[p]};
+            take(a.pebble_position[p] - r, a.pebble_position[p] + r);
+        }
+        for (const auto& w : a.walls) {
+            take(w.a, w.a);
+            take(w.b, w.b);
+        }
+    }
+    const int W = int(std::lround((upper.x - lower.x) / pixel_size));
+    const int H = int(std::lround((upper.y - lower.y) / pixel_size));
+    require(W > 0 && H > 0 && double(W) * H < 1e8,
+            detail::concat("write_phase_png: ", W, " x ", H, " px; choose another pixel size"));
+    std::vector<std::uint8_t> code(std::size_t(W) * H, 3);
+    const auto paint = [&](Vec2 c, double r, std::uint8_t v) {
+        const double fx = (c.x - lower.x) / pixel_size, fy = (upper.y - c.y) / pixel_size;
+        const double rp = r / pixel_size;
+        const int x0 = std::max(0, int(std::floor(fx - rp))), x1 = std::min(W - 1, int(fx + rp));
+        const int y0 = std::max(0, int(std::floor(fy - rp))), y1 = std::min(H - 1, int(fy + rp));
+        for (int y = y0; y <= y1; ++y)
+            for (int x = x0; x <= x1; ++x) {
+                const double dx = x + 0.5 - fx, dy = y + 0.5 - fy;
+                if (dx * dx + dy * dy <= rp * rp) {
+                    auto& cur = code[std::size_t(y) * W + x];
+                    cur = std::min(cur, v);
+                }
+            }
+    };
+    for (const auto& reg : water)
+        for (const Vec2 p : reg.pixels) paint(p, 0.5 * pixel_size, 2);
+    for (std::size_t p = 0; p < a.pebble_count(); ++p) {
+        const PhaseId ph = a.pebble_phase[p];
+        paint(a.pebble_position[p], a.pebble_radius[p],
+              ph == phase::quartz    ? 0
+              : ph == phase::bitumen ? 1
+              : ph == phase::water   ? 2
+                                     : 3);
+    }
+    const std::array<Rgb, 4> col{colours.quartz, colours.bitumen, colours.water, colours.air};
+    RgbImage img{W, H, std::vector<std::uint8_t>(std::size_t(W) * H * 3)};
+    std::array<std::size_t, 4> n{};
+    for (std::size_t k = 0; k < code.size(); ++k) {
+        ++n[code[k]];
+        for (int c = 0; c < 3; ++c) img.rgb[3 * k + std::size_t(c)] = col[code[k]][std::size_t(c)];
+    }
+    write_png_rgb(path, img);
+    const double t = double(code.size());
+    return {n[0] / t, n[1] / t, n[2] / t, n[3] / t};
+}
+
+} // namespace viscodem

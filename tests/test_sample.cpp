@@ -1,0 +1,514 @@
+// Digital samples: clump mass properties against closed forms, a clump as a rigid body in the
+// engine, PSD generation and packing, a sample from a micrograph, and bad input.
+#include <doctest/doctest.h>
+
+#include "approx.hpp"
+
+#define VISCODEM_PNG_IMPLEMENTATION
+#include "viscodem/io/png.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+#include <string>
+#include <vector>
+
+#include "viscodem/contact/linear.hpp"
+#include "viscodem/sample/clump.hpp"
+#include "viscodem/sample/image.hpp"
+#include "viscodem/sample/pack.hpp"
+#include "viscodem/sample/psd.hpp"
+#include "viscodem/simulation.hpp"
+
+using namespace viscodem;
+using std::numbers::pi;
+
+namespace {
+const std::string data_dir = std::string(VISCODEM_SOURCE_DIR) + "/data/";
+
+std::string temp_path(const std::string& name) {
+    const auto dir = std::filesystem::temp_directory_path() / "viscodem_test_sample";
+    std::filesystem::create_directories(dir);
+    return (dir / name).string();
+}
+
+std::string error_of(auto&& f) {
+    try {
+        f();
+    } catch (const input_error& e) {
+        return e.what();
+    }
+    return "(no input_error)";
+}
+
+// Area of the lens of two discs of radii r1, r2 at distance d (closed form).
+double lens_area(double r1, double r2, double d) {
+    return r1 * r1 * std::acos((d * d + r1 * r1 - r2 * r2) / (2 * d * r1)) +
+           r2 * r2 * std::acos((d * d + r2 * r2 - r1 * r1) / (2 * d * r2)) -
+           0.5 * std::sqrt((-d + r1 + r2) * (d + r1 - r2) * (d - r1 + r2) * (d + r1 + r2));
+}
+} // namespace
+
+TEST_CASE("clump mass properties: non-overlapping pebbles match the sum of discs (1e-12)") {
+    const double rho = 2650.0, t = 0.5;
+    const std::vector<PebbleSpec> p{
+        {{0.0, 0.0}, 1e-4}, {{3e-4, 1e-4}, 0.5e-4}, {{-1e-4, 4e-4}, 1.5e-4}};
+    double m = 0.0;
+    Vec2 g{};
+    for (const auto& q : p) {
+        m += rho * t * pi * q.radius * q.radius;
+        g += rho * t * pi * q.radius * q.radius * q.center;
+    }
+    g = g / m;
+    double inertia = 0.0;
+    for (const auto& q : p) {
+        const double mi = rho * t * pi * q.radius * q.radius;
+        inertia += 0.5 * mi * q.radius * q.radius + mi * squared_norm(q.center - g);
+    }
+    const MassProperties mp = clump_mass_properties(p, rho, t);
+    CHECK(mp.mass == rel_approx(m).epsilon(1e-12));
+    CHECK(mp.centroid.x == rel_approx(g.x).epsilon(1e-12));
+    CHECK(mp.centroid.y == rel_approx(g.y).epsilon(1e-12));
+    CHECK(mp.inertia == rel_approx(inertia).epsilon(1e-12));
+}
+
+TEST_CASE("clump mass properties: two overlapping discs vs the lens in closed form (1e-6)") {
+    const double rho = 1000.0, t = 1.0;
+    SUBCASE("unequal discs: area") {
+        for (double d : {0.5, 0.9, 1.4}) {
+            CAPTURE(d);
+            const double r1 = 1.0, r2 = 0.6;
+            const std::vector<PebbleSpec> p{{{0.2, -0.1}, r1}, {{0.2 + d, -0.1}, r2}};
+            const double area = pi * (r1 * r1 + r2 * r2) - lens_area(r1, r2, d);
+            CHECK(clump_mass_properties(p, rho, t).mass / rho == rel_approx(area).epsilon(1e-6));
+        }
+    }
+    SUBCASE("equal discs: area, centroid at the midpoint, inertia = 2 discs - lens") {
+        const double r = 1.0, d = 1.2, a0 = std::acos(d / (2 * r));
+        // Lens polar moment about its centre: 4 x the quadrant, in x + d/2 = r cos(phi) so the
+        // integrand is smooth; Simpson on 4000 intervals converges far below 1e-6.
+        const auto f = [&](double ph) {
+            const double x = r * std::cos(ph) - d / 2, y = r * std::sin(ph);
+            return (x * x * y + y * y * y / 3.0) * r * std::sin(ph);
+        };
+        const int n = 4000;
+        double sum = f(0.0) + f(a0);
+        for (int k = 1; k < n; ++k) sum += (k % 2 ? 4.0 : 2.0) * f(a0 * k / n);
+        const double lens_polar = 4.0 * sum * a0 / n / 3.0;
+        const double lens = lens_area(r, r, d);
+        const double disc_polar = pi * r * r * (r * r / 2 + d * d / 4); // about the midpoint
+        const Vec2 mid{0.3, 0.7};
+        const std::vector<PebbleSpec> p{{mid - Vec2{d / 2, 0}, r}, {mid + Vec2{d / 2, 0}, r}};
+        const MassProperties mp = clump_mass_properties(p, rho, t);
+        CHECK(mp.mass / rho == rel_approx(2 * pi * r * r - lens).epsilon(1e-6));
+        CHECK(mp.centroid.x == rel_approx(mid.x).epsilon(1e-9));
+        CHECK(mp.centroid.y == rel_approx(mid.y).epsilon(1e-9));
+        CHECK(mp.inertia / rho == rel_approx(2 * disc_polar - lens_polar).epsilon(1e-6));
+    }
+    SUBCASE("a duplicate pebble and a pebble inside another add nothing") {
+        const std::vector<PebbleSpec> p{{{0, 0}, 1.0}, {{0, 0}, 1.0}, {{0.2, 0.1}, 0.5}};
+        const MassProperties mp = clump_mass_properties(p, rho, t);
+        CHECK(mp.mass / rho == rel_approx(pi).epsilon(1e-12));
+        CHECK(mp.inertia / rho == rel_approx(pi / 2).epsilon(1e-12));
+        CHECK(std::fabs(mp.centroid.x) < 1e-12);
+    }
+}
+
+TEST_CASE("clump mass properties: three overlapping pebbles vs an independent grid (1e-3)") {
+    const std::vector<PebbleSpec> p{{{0, 0}, 1.0}, {{1.1, 0.3}, 0.7}, {{0.4, 0.9}, 0.6}};
+    const MassProperties mp = clump_mass_properties(p, 1.0, 1.0);
+    // Midpoint rule on a 2000 x 2000 grid over [-1, 1.8] x [-1, 1.5].
+    const int n = 2000;
+    const double x0 = -1.0, y0 = -1.0, hx = 2.8 / n, hy = 2.5 / n;
+    double a = 0, sx = 0, sy = 0, sj = 0;
+    for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j) {
+            const Vec2 q{x0 + (i + 0.5) * hx, y0 + (j + 0.5) * hy};
+            bool in = false;
+            for (const auto& c : p) in = in || squared_norm(q - c.center) <= c.radius * c.radius;
+            if (!in) continue;
+            a += hx * hy;
+            sx += hx * hy * q.x;
+            sy += hx * hy * q.y;
+            sj += hx * hy * squared_norm(q);
+        }
+    CHECK(mp.mass == rel_approx(a).epsilon(1e-3));
+    CHECK(mp.centroid.x == rel_approx(sx / a).epsilon(1e-3));
+    CHECK(mp.centroid.y == rel_approx(sy / a).epsilon(1e-3));
+    CHECK(mp.inertia == rel_approx(sj - a * squared_norm(Vec2{sx, sy} / a)).epsilon(1e-3));
+}
+
+TEST_CASE("a clump spins and translates as a rigid body: no self-contact, L and KE kept") {
+    Assembly a;
+    const std::vector<PebbleSpec> p{
+        {{0, 0}, 1e-3}, {{1.2e-3, 0.4e-3}, 0.8e-3}, {{0.3e-3, 1.1e-3}, 0.7e-3}};
+    const MassProperties mp = clump_mass_properties(p, 2650.0, 1.0);
+    const auto b = a.add_rigid_body(p, mp);
+    a.body_velocity[b] = {0.01, -0.02};
+    a.body_angular_velocity[b] = 5.0;
+    Linear::Params lp{.normal_stiffness = 1e6};
+    Simulation<Linear> sim(a, {lp}, {.time_step = 1e-5, .log = nullptr});
+    const auto ang_mom = [&](const Assembly& s) {
+        return s.body_inertia[0] * s.body_angular_velocity[0] +
+               s.body_mass[0] * cross(s.body_position[0], s.body_velocity[0]);
+    };
+    const double ke0 = sim.assembly().kinetic_energy(), l0 = ang_mom(sim.assembly());
+    sim.run(2000);
+    const Assembly& s = sim.assembly();
+    CHECK(sim.active_contacts() == 0); // its overlapping pebbles never touch each other
+    CHECK(s.kinetic_energy() == rel_approx(ke0).epsilon(1e-12));
+    CHECK(ang_mom(s) == rel_approx(l0).epsilon(1e-12));
+    const double time = sim.time();
+    for (std::size_t k = 0; k < p.size(); ++k) {
+        const Vec2 expect =
+            mp.centroid + Vec2{0.01, -0.02} * time + rotate(p[k].center - mp.centroid, 5.0 * time);
+        CHECK(norm(s.pebble_position[k] - expect) < 1e-12);
+    }
+}
+
+TEST_CASE("two clumps collide: linear and angular momentum kept, elastic KE recovered (1 %)") {
+    Assembly a;
+    const std::vector<PebbleSpec> shape{{{0, 0}, 1e-3}, {{1.2e-3, 0.0}, 0.9e-3}};
+    std::vector<PebbleSpec> left = shape, right = shape;
+    for (auto& q : right) q.center += Vec2{3.5e-3, 0.6e-3};
+    a.add_rigid_body(left, clump_mass_properties(left, 2650.0, 1.0));
+    a.add_rigid_body(right, clump_mass_properties(right, 2650.0, 1.0));
+    a.body_velocity[0] = {0.05, 0.0};
+    a.body_velocity[1] = {-0.05, 0.0};
+    Linear::Params lp{.normal_stiffness = 1e6};
+    Simulation<Linear> sim(a, {lp}, {.time_step = 2e-7, .log = nullptr});
+    const auto totals = [&] {
+        const Assembly& s = sim.assembly();
+        Vec2 mom{};
+        double l = 0.0;
+        for (std::size_t b = 0; b < 2; ++b) {
+            mom += s.body_mass[b] * s.body_velocity[b];
+            l += s.body_inertia[b] * s.body_angular_velocity[b] +
+                 s.body_mass[b] * cross(s.body_position[b], s.body_velocity[b]);
+        }
+        return std::pair{mom, l};
+    };
+    const auto [m0, l0] = totals();
+    const double ke0 = sim.assembly().kinetic_energy();
+    bool touched = false;
+    for (int k = 0; k < 200000; ++k) {
+        sim.step();
+        touched = touched || sim.active_contacts() > 0;
+        if (touched && sim.active_contacts() == 0) break;
+    }
+    REQUIRE(touched);
+    const auto [m1, l1] = totals();
+    CHECK(std::fabs(m1.x - m0.x) < 1e-12 * std::fabs(sim.assembly().body_mass[0] * 0.05));
+    CHECK(std::fabs(m1.y - m0.y) < 1e-12 * std::fabs(sim.assembly().body_mass[0] * 0.05));
+    CHECK(l1 == rel_approx(l0).epsilon(1e-9));
+    CHECK(std::fabs(sim.assembly().body_angular_velocity[0]) > 0.0); // off-centre impact spins
+    CHECK(sim.assembly().kinetic_energy() == rel_approx(ke0).epsilon(0.01));
+}
+
+TEST_CASE("clump from a polygon: area of the pebble union close to the polygon's") {
+    const std::vector<Vec2> square{{0, 0}, {1e-3, 0}, {1e-3, 0.6e-3}, {0, 0.6e-3}};
+    const Clump c = clump_from_polygon(square, 0.01e-3,
+                                       {.max_radius = 0.3e-3,
+                                        .min_radius = 0.05e-3,
+                                        .coverage = 0.97,
+                                        .max_pebbles = 40,
+                                        .max_dilation = 1.5e-5},
+                                       2650.0, 1.0);
+    const double slack = 0.01e-3 + 1.5e-5; // one cell, and the dilation allowed
+    const double area = c.mass.mass / 2650.0;
+    CHECK(area == rel_approx(0.6e-6).epsilon(1e-3)); // match_area keeps the outline's area
+    CHECK(c.mass.centroid.x == rel_approx(0.5e-3).epsilon(0.02));
+    CHECK(c.mass.centroid.y == rel_approx(0.3e-3).epsilon(0.02));
+    for (const auto& q : c.pebbles) { // no pebble reaches beyond the outline and dilation
+        CHECK(q.center.x - q.radius > -slack);
+        CHECK(q.center.x + q.radius < 1e-3 + slack);
+        CHECK(q.center.y - q.radius > -slack);
+        CHECK(q.center.y + q.radius < 0.6e-3 + slack);
+    }
+}
+
+TEST_CASE("clump from a pixel region: a disc of pixels keeps its area, centroid and inertia") {
+    // A disc of radius 20 px drawn into pixels; its pixel area, centroid and polar moment are
+    // the reference (computed from the pixels here, independently of the fill).
+    const int w = 50, h = 50;
+    const double s = 1e-5;
+    std::vector<std::uint8_t> mask(std::size_t(w) * h, 0);
+    double n = 0, sx = 0, sy = 0, sj = 0;
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x)
+            if (std::hypot(x + 0.5 - 24.0, y + 0.5 - 26.0) <= 20.0) {
+                mask[std::size_t(y) * w + x] = 1;
+                const Vec2 p{(x + 0.5) * s, -(y + 0.5) * s};
+                n += 1;
+                sx += p.x;
+                sy += p.y;
+                sj += squared_norm(p) + s * s / 6.0; // a pixel's own polar moment / its area
+            }
+    const double area = n * s * s;
+    const Vec2 g{sx / n, sy / n};
+    const double polar = sj * s * s - area * squared_norm(g);
+    const Clump c = clump_from_pixels(mask, w, h, s, {0.0, 0.0}, {.max_radius = 8.0}, 1000.0, 1.0);
+    CHECK(c.pebbles.size() <= 32);
+    CHECK(c.mass.mass / 1000.0 == rel_approx(area).epsilon(1e-3));
+    // The pebble union is not the pixel region: its centroid within half a pixel (2.5 % of R).
+    CHECK(norm(c.mass.centroid - g) <= 0.5 * s);
+    CHECK(c.mass.inertia / 1000.0 == rel_approx(polar).epsilon(0.05));
+}
+
+TEST_CASE("PSD: discs generated by mass and packed to porosity 0.35 match the sieve curve") {
+    const SieveCurve raw = read_sieve_csv(data_dir + "athabasca_psd.csv"); // synthetic data
+    const SieveCurve c = without_fines(raw, 0.075e-3);
+    CHECK(c.opening.front() == rel_approx(0.075e-3));
+    CHECK(c.passing.front() == 0.0);
+    CHECK(c.passing.back() == 100.0);
+    // 15 % of the retained mass lies between 0.106 and 0.15 mm: (30 - 15) / (100 - 8) percent.
+    CHECK(c.percent_passing(0.15e-3) - c.percent_passing(0.106e-3) ==
+          rel_approx(100.0 * 15.0 / 92.0).epsilon(1e-12));
+    const auto t0 = std::chrono::steady_clock::now();
+    const std::vector<double> sizes = sizes_by_mass(c, 6e-6, pi / 4, 7);
+    MESSAGE("generated ", sizes.size(), " discs");
+    CHECK(sizes.size() > 200);
+    CHECK(sizes.size() < 1000);
+    PackOptions po;
+    po.porosity = 0.35;
+    const PackedSample ps = pack_grains(sizes, nullptr, po);
+    const double secs =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    // Read the sizes back from the packed assembly, not from the generator.
+    const Assembly& a = ps.assembly;
+    std::vector<double> d, area;
+    double total = 0.0;
+    for (std::size_t p = 0; p < a.pebble_count(); ++p) {
+        d.push_back(2 * a.pebble_radius[p]);
+        area.push_back(pi * a.pebble_radius[p] * a.pebble_radius[p]);
+        total += area.back();
+    }
+    const double box = (ps.upper.x - ps.lower.x) * (ps.upper.y - ps.lower.y);
+    const double gap = largest_passing_gap(c, d, area);
+    MESSAGE("PSD largest gap ", gap, " points; porosity ", 1 - total / box, "; max overlap ",
+            ps.max_overlap, "; ", ps.steps, " steps, ", secs, " s");
+    CHECK(gap <= 3.0);
+    CHECK(1.0 - total / box == rel_approx(0.35).epsilon(1e-9));
+    CHECK(ps.max_overlap <= po.overlap_tolerance);
+    for (std::size_t p = 0; p < a.pebble_count(); ++p) { // inside the box
+        CHECK(a.pebble_position[p].x > ps.lower.x);
+        CHECK(a.pebble_position[p].y < ps.upper.y);
+    }
+}
+
+TEST_CASE("PSD: clumps generated by mass (size = minimum width) match the sieve curve") {
+    const SieveCurve c = without_fines(read_sieve_csv(data_dir + "athabasca_psd.csv"));
+    const std::vector<PebbleSpec> two{{{0, 0}, 1.0}, {{0.8, 0}, 0.8}};
+    const ClumpShape shape = ClumpShape::from_pebbles(two);
+    CHECK(shape.width == rel_approx(2.0).epsilon(1e-5)); // the larger pebble's diameter
+    const double kappa = shape.area / (shape.width * shape.width);
+    const auto sizes = sizes_by_mass(c, 6e-6, kappa, 11);
+    PackOptions po;
+    po.porosity = 0.4;
+    const PackedSample ps = pack_grains(sizes, &shape, po);
+    CHECK(ps.assembly.body_count() == sizes.size());
+    CHECK(ps.assembly.pebble_count() == 2 * sizes.size());
+    std::vector<double> d, area;
+    for (std::size_t b = 0; b < ps.assembly.body_count(); ++b) {
+        const auto f = ps.assembly.body_first_pebble[b];
+        std::vector<PebbleSpec> peb;
+        for (auto q = f; q < f + ps.assembly.body_pebble_count[b]; ++q)
+            peb.push_back({ps.assembly.pebble_position[q], ps.assembly.pebble_radius[q]});
+        d.push_back(minimum_width(peb));
+        area.push_back(clump_mass_properties(peb, 1.0, 1.0).mass);
+    }
+    const double gap = largest_passing_gap(c, d, area);
+    MESSAGE(sizes.size(), " clumps, PSD largest gap ", gap, " points");
+    CHECK(gap <= 3.0);
+    CHECK(ps.max_overlap <= po.overlap_tolerance);
+}
+
+namespace {
+// A small micrograph drawn here: bitumen background, quartz ellipses (two of them touching,
+// told apart by their labels), a water patch and a few air pixels.
+struct TestImage {
+    RgbImage rgb;
+    GreyImage16 labels;
+    std::array<std::size_t, 4> count{};
+};
+TestImage make_test_image(int w, int h) {
+    TestImage t{{w, h, std::vector<std::uint8_t>(std::size_t(w) * h * 3)},
+                {w, h, std::vector<std::uint16_t>(std::size_t(w) * h, 0)}};
+    const PhaseColours col;
+    struct Ellipse {
+        double cx, cy, ax, ay;
+    };
+    // A 6 x 4 grid of grains, 44 px apart, of varied size (bitumen films of 0-12 px and pockets
+    // between, water films on half the grains, like the shipped micrograph); the first two
+    // grains interpenetrate.
+    std::vector<Ellipse> grains;
+    for (int j = 0; j < 4; ++j)
+        for (int i = 0; i < 6; ++i) {
+            const double k = (i * 7 + j * 3) % 5;
+            grains.push_back({22.0 + 44 * i, 22.0 + 44 * j, 16.5 + k, 19.0 - k * 0.6});
+        }
+    grains[0].cx += 6;
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            int phase_code = 1;
+            std::uint16_t label = 0;
+            for (std::size_t g = 0; g < grains.size(); ++g) {
+                const auto& e = grains[g];
+                const double u = (x + 0.5 - e.cx) / e.ax, v = (y + 0.5 - e.cy) / e.ay;
+                if (u * u + v * v <= 1.0) {
+                    phase_code = 0;
+                    label = std::uint16_t(g + 1);
+                }
+            }
+            // Water wets every other grain as a film about 1.5 px thick, as in the shipped image.
+            for (std::size_t g = 0; g < grains.size() && phase_code == 1; g += 2) {
+                const auto& e = grains[g];
+                const double u = (x + 0.5 - e.cx) / (e.ax + 1.5),
+                             v = (y + 0.5 - e.cy) / (e.ay + 1.5);
+                if (u * u + v * v <= 1.0) phase_code = 2;
+            }
+            if (phase_code == 1 && std::hypot(x + 0.5 - 176, y + 0.5 - 44) < 4) phase_code = 3;
+            const Rgb c = phase_code == 0   ? col.quartz
+                          : phase_code == 1 ? col.bitumen
+                          : phase_code == 2 ? col.water
+                                            : col.air;
+            for (int k = 0; k < 3; ++k) t.rgb.rgb[3 * (std::size_t(y) * w + x) + k] = c[k];
+            t.labels.value[std::size_t(y) * w + x] = label;
+            ++t.count[std::size_t(phase_code)];
+        }
+    return t;
+}
+void write_json(const std::string& path, const std::string& image, const std::string& labels) {
+    std::ofstream j(path);
+    j << "{\n  \"image\": \"" << image << "\",\n  \"grain_labels\": \"" << labels
+      << "\",\n  \"pixel_size_m\": 4e-06,\n  \"phases\": {\"quartz\": [205, 200, 190], "
+         "\"bitumen\": [25, 22, 20], \"water\": [40, 110, 230], \"air\": [255, 255, 255]},\n"
+         "  \"synthetic\": true\n}\n";
+}
+} // namespace
+
+TEST_CASE("micrograph: a small image written and read back gives its phase fractions (2 pts)") {
+    const int w = 264, h = 176;
+    const TestImage t = make_test_image(w, h);
+    write_png_rgb(temp_path("phases.png"), t.rgb);
+    write_png_grey16(temp_path("labels.png"), t.labels);
+    const GreyImage16 back = read_png_grey16(temp_path("labels.png"));
+    REQUIRE(back.width == w);
+    CHECK(back.value == t.labels.value); // the 16-bit writer round-trips through stb
+    write_json(temp_path("meta.json"), "phases.png", "labels.png");
+    MicrographOptions opt; // the defaults, as for the shipped image
+    const MicrographSample s = sample_from_micrograph(temp_path("meta.json"), opt);
+    const double n = double(w) * h;
+    CHECK(s.image_fractions.quartz == rel_approx(t.count[0] / n).epsilon(1e-12));
+    CHECK(s.image_fractions.water == rel_approx(t.count[2] / n).epsilon(1e-12));
+    CHECK(s.grains == 24);
+    const auto& f = s.sample_fractions;
+    MESSAGE("test image: ", s.quartz_pebbles, " quartz pebbles, ", s.bitumen_discs,
+            " bitumen discs; fractions q ", f.quartz, " b ", f.bitumen, " w ", f.water, " a ",
+            f.air, " vs image q ", t.count[0] / n, " b ", t.count[1] / n, " w ", t.count[2] / n,
+            " a ", t.count[3] / n);
+    CHECK(std::fabs(f.quartz - t.count[0] / n) <= 0.02);
+    CHECK(std::fabs(f.bitumen - t.count[1] / n) <= 0.02);
+    CHECK(std::fabs(f.water - t.count[2] / n) <= 0.02);
+    CHECK(std::fabs(f.air - t.count[3] / n) <= 0.02);
+    REQUIRE(s.water.size() == 12);
+    for (const auto& reg : s.water) CHECK(!reg.wetted.empty());
+    // The engine accepts the sample as it is: every initial overlap within 0.1 of the radius.
+    Simulation<Linear> sim(s.assembly, {Linear::Params{.normal_stiffness = 1e7}},
+                           {.time_step = 1e-9, .max_initial_overlap = 0.2, .log = nullptr});
+    CHECK(sim.assembly().body_count() == s.grains + s.bitumen_discs);
+    const PhaseFractions r =
+        write_phase_png(s.assembly, temp_path("phases_out.png"), 4e-6, s.water, s.lower, s.upper);
+    const RgbImage out = read_png_rgb(temp_path("phases_out.png"));
+    CHECK(out.width == w);
+    CHECK(out.height == h);
+    MESSAGE("rasterised: q ", r.quartz, " b ", r.bitumen, " w ", r.water, " a ", r.air);
+    // The raster is an independent measure of the clumps (pixel centres inside pebbles); water
+    // shows only where no particle covers it.
+    CHECK(std::fabs(r.quartz - t.count[0] / n) <= 0.02);
+    CHECK(r.water <= t.count[2] / n);
+}
+
+TEST_CASE("micrograph: the shipped image, quick setting (synthetic data)") {
+    const auto t0 = std::chrono::steady_clock::now();
+    const MicrographInfo info = read_micrograph_json(data_dir + "oil_sand_micrograph.json");
+    CHECK(info.synthetic);
+    const MicrographSample s = sample_from_micrograph(
+        data_dir + "oil_sand_micrograph.json", MicrographOptions::quick(info.width, info.height));
+    const double secs =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const auto &f = s.sample_fractions, &g = s.image_fractions;
+    MESSAGE("quick: ", s.grains, " clumps, ", s.quartz_pebbles, " quartz pebbles, ",
+            s.bitumen_discs, " bitumen discs, ", s.water.size(), " water regions; q ", f.quartz,
+            "/", g.quartz, " b ", f.bitumen, "/", g.bitumen, " w ", f.water, "/", g.water, " a ",
+            f.air, "/", g.air, "; ", secs, " s");
+    CHECK(s.quartz_pebbles + s.bitumen_discs < 1000);
+    CHECK(std::fabs(f.quartz - g.quartz) <= 0.02);
+    CHECK(std::fabs(f.bitumen - g.bitumen) <= 0.02);
+    CHECK(std::fabs(f.air - g.air) <= 0.02);
+    Simulation<Linear> sim(s.assembly, {Linear::Params{.normal_stiffness = 1e7}},
+                           {.time_step = 1e-9, .max_initial_overlap = 0.2, .log = nullptr});
+    std::size_t touching = 0;
+    sim.for_each_contact([&](const ContactView& c) { touching += c.overlap > 0.0; });
+    MESSAGE(touching, " contacts in the quick sample");
+    CHECK(touching > s.grains);
+}
+
+TEST_CASE("bad input gets named errors") {
+    SUBCASE("a colour that matches no phase: the colour and the pixel") {
+        TestImage t = make_test_image(60, 40);
+        const std::size_t k = 3 * (std::size_t(7) * 60 + 11);
+        t.rgb.rgb[k] = 1;
+        t.rgb.rgb[k + 1] = 2;
+        t.rgb.rgb[k + 2] = 3;
+        write_png_rgb(temp_path("bad_colour.png"), t.rgb);
+        write_json(temp_path("bad_colour.json"), "bad_colour.png", "");
+        std::ofstream(temp_path("bad_colour.json"))
+            << R"({"image": "bad_colour.png", "pixel_size_m": 4e-6, "phases": {"quartz": )"
+               R"([205, 200, 190], "bitumen": [25, 22, 20], "water": [40, 110, 230], )"
+               R"("air": [255, 255, 255]}})";
+        const std::string e =
+            error_of([&] { sample_from_micrograph(temp_path("bad_colour.json"), {}); });
+        CHECK(e.find("(1, 2, 3)") != std::string::npos);
+        CHECK(e.find("pixel (11, 7)") != std::string::npos);
+    }
+    SUBCASE("labels of another size than the image") {
+        const TestImage t = make_test_image(60, 40);
+        const TestImage small = make_test_image(50, 40);
+        write_png_rgb(temp_path("size_phases.png"), t.rgb);
+        write_png_grey16(temp_path("size_labels.png"), small.labels);
+        write_json(temp_path("size.json"), "size_phases.png", "size_labels.png");
+        const std::string e = error_of([&] { sample_from_micrograph(temp_path("size.json"), {}); });
+        CHECK(e.find("50 x 40") != std::string::npos);
+        CHECK(e.find("60 x 40") != std::string::npos);
+    }
+    SUBCASE("a PSD that is not monotonic or does not end at 100 %") {
+        std::ofstream(temp_path("psd_bad1.csv"))
+            << "sieve_opening_mm,percent_passing\n0.6,100\n0.3,90\n0.25,95\n0.1,10\n";
+        std::ofstream(temp_path("psd_bad2.csv"))
+            << "sieve_opening_mm,percent_passing\n0.6,97\n0.3,90\n0.1,10\n";
+        const std::string e1 = error_of([&] { read_sieve_csv(temp_path("psd_bad1.csv")); });
+        const std::string e2 = error_of([&] { read_sieve_csv(temp_path("psd_bad2.csv")); });
+        CHECK(e1.find("not monotonic") != std::string::npos);
+        CHECK(e1.find("0.25 mm") != std::string::npos);
+        CHECK(e2.find("reach 100") != std::string::npos);
+        CHECK(e2.find("97") != std::string::npos);
+    }
+    SUBCASE("malformed JSON and a missing key") {
+        CHECK(error_of([] { Json::parse("{\"a\": [1, 2,]}", "m.json"); }).find("line 1") !=
+              std::string::npos);
+        CHECK(error_of([] {
+                  Json::parse("{\"a\": 1}", "m.json").at("pixel_size_m");
+              }).find("missing key 'pixel_size_m'") != std::string::npos);
+    }
+    SUBCASE("a porosity below jamming is refused") {
+        const std::vector<double> sizes(40, 1e-4);
+        PackOptions po;
+        po.porosity = 0.05;
+        po.max_final_steps = 2000;
+        CHECK(error_of([&] { pack_grains(sizes, nullptr, po); }).find("jamming") !=
+              std::string::npos);
+    }
+}
