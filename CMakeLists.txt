@@ -46,7 +46,8 @@ endif()
 
 # Targets of the project itself (tests, examples, benchmarks) share these warnings.
 add_library(viscodem_warnings INTERFACE)
-target_compile_options(viscodem_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow)
+# -fno-math-errno: sqrt becomes one instruction (the library never reads errno); users may add it too.
+target_compile_options(viscodem_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -fno-math-errno)
 
 if(VISCODEM_BUILD_TESTS)
   enable_testing()

@@ -72,7 +72,8 @@ struct ContactList {
     std::vector<std::uint32_t> i, j;    ///< pebble pairs, i < j, sorted by (i, j)
     std::vector<State> state, next;     ///< committed and next history
     std::vector<double> effective_mass; ///< per pair, refreshed at each build and run start [kg]
-    std::vector<std::int8_t> image_x, image_y; ///< periodic image of j seen from i, per pair
+    /// Periodic image of j seen from i, per pair: (ix + 1) + 3 (iy + 1), 4 = same image.
+    std::vector<std::uint8_t> image;
     std::vector<std::uint32_t> wall_pebble, wall_index; ///< pebble-wall pairs, sorted
     std::vector<State> wall_state, wall_next;
     std::size_t offset = 0;  ///< first slot of this rule in the engine's pair force array
@@ -625,8 +626,9 @@ private:
         const double* omega = a_.body_angular_velocity.data();
         const double thickness = a_.thickness;
         const Vec2 box = a_.domain.size();
-        const std::int8_t* image_x = L.image_x.data();
-        const std::int8_t* image_y = L.image_y.data();
+        const std::uint8_t* image = L.image.data();
+        std::array<Vec2, 9> shift{};
+        for (int c = 0; c < 9; ++c) shift[c] = {(c % 3 - 1) * box.x, (c / 3 - 1) * box.y};
         // One thread: accumulate body loads in the loop itself (no gather pass). Several: each
         // contact writes only its own slot, and gather() sums the slots per body.
         const bool direct = direct_accumulation_;
@@ -650,8 +652,7 @@ private:
                 const std::uint32_t i = ci[k], j = cj[k];
                 Vec2 d = pos[j] - pos[i];
                 if constexpr (Periodic) {
-                    d.x -= image_x[k] * box.x;
-                    d.y -= image_y[k] * box.y;
+                    if (image[k] != 4) d -= shift[image[k]]; // few pairs straddle the box
                 }
                 const double ri = rad[i], rj = rad[j];
                 const double lim = ri + rj + Law::reach(P, ri, rj);
@@ -722,17 +723,15 @@ private:
         for_each_rule([&](auto r) {
             auto& L = std::get<decltype(r)::value>(lists_);
             L.effective_mass.resize(L.i.size());
-            L.image_x.assign(L.i.size(), 0);
-            L.image_y.assign(L.i.size(), 0);
+            L.image.assign(L.i.size(), 4);
             const Vec2 box = a_.domain.size();
             for (std::size_t k = 0; k < L.i.size(); ++k) {
                 L.effective_mass[k] =
                     effective_mass(a_.pebble_body[L.i[k]], a_.pebble_body[L.j[k]]);
                 const Vec2 d = a_.pebble_position[L.j[k]] - a_.pebble_position[L.i[k]];
-                if (a_.domain.periodic_x)
-                    L.image_x[k] = static_cast<std::int8_t>(std::nearbyint(d.x / box.x));
-                if (a_.domain.periodic_y)
-                    L.image_y[k] = static_cast<std::int8_t>(std::nearbyint(d.y / box.y));
+                const int ix = a_.domain.periodic_x ? int(std::nearbyint(d.x / box.x)) : 0;
+                const int iy = a_.domain.periodic_y ? int(std::nearbyint(d.y / box.y)) : 0;
+                L.image[k] = static_cast<std::uint8_t>((ix + 1) + 3 * (iy + 1));
             }
         });
     }
