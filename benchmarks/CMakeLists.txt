@@ -6,3 +6,4 @@ target_link_libraries(peer_box PRIVATE viscodem::viscodem viscodem_warnings CLI1
 
 add_executable(bench_engine bench_engine.cpp)
 target_link_libraries(bench_engine PRIVATE viscodem::viscodem viscodem_warnings benchmark::benchmark)
+target_compile_definitions(bench_engine PRIVATE VISCODEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

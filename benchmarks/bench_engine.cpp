@@ -1,7 +1,12 @@
 // Google Benchmark cases: broad phase, force pass, full step, at N = 1e3, 1e4, 1e5 discs in a
-// periodic packing (phi = 0.85, the peer problem's contact law). Rates read as particle-steps/s.
+// periodic jammed packing (phi = 0.85, the peer problem and its contact law). Rates read as
+// particle-steps/s.
 //   bench_engine --benchmark_counters_tabular=true
 #include <benchmark/benchmark.h>
+
+#include <cstdlib>
+#include <fstream>
+#include <string>
 
 #include "peer_problem.hpp"
 #include "viscodem/detect/broad_phase.hpp"
@@ -13,17 +18,25 @@ using namespace viscodem;
 namespace {
 using PeerSim = Simulation<Linear, VelocityVerlet>;
 
+// The peer start states (jammed packings) when shared/bench/peers/work is beside the checkout
+// (or VISCODEM_PEER_WORK names it); otherwise a jittered lattice of the same discs.
+Assembly start_state(std::size_t n) {
+    const char* env = std::getenv("VISCODEM_PEER_WORK");
+    const std::string dir = env ? env : std::string(VISCODEM_SOURCE_DIR) + "/../shared/bench/peers/work";
+    const std::string file = dir + "/init_" + std::to_string(n) + ".txt";
+    Assembly a = std::ifstream(file).good() ? peer::read_init(file) : peer::lattice(n);
+    a.sort_spatially(2.0 * 0.6e-3 + peer::skin);
+    return a;
+}
+
 PeerSim make_sim(std::size_t n, int threads) {
-    return PeerSim(peer::lattice(n), {peer::contact_law()},
-                   {.time_step = peer::time_step,
-                    .skin = peer::skin,
-                    .threads = threads,
-                    .max_initial_overlap = 1.0,
-                    .log = nullptr});
+    return PeerSim(start_state(n), {peer::contact_law()},
+                   {.time_step = peer::time_step, .skin = peer::skin, .threads = threads,
+                    .max_initial_overlap = 1.0, .log = nullptr});
 }
 
 void broad_phase(benchmark::State& st) {
-    const Assembly a = peer::lattice(static_cast<std::size_t>(st.range(0)));
+    const Assembly a = start_state(static_cast<std::size_t>(st.range(0)));
     CellGrid grid;
     std::vector<PebblePair> pairs;
     for (auto _ : st) {
