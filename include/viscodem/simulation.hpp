@@ -668,18 +668,23 @@ private:
                 const Vec2 tan = perp(nrm);
                 const double overlap = ri + rj - dist;
                 const std::uint32_t bi = Single ? i : body[i], bj = Single ? j : body[j];
-                Vec2 arm_i = (ri - 0.5 * overlap) * nrm;
-                Vec2 arm_j = -(rj - 0.5 * overlap) * nrm;
-                if constexpr (!Single) {
-                    arm_i += off[i];
-                    arm_j += off[j];
+                // Lever arms from the body centres to the contact point (mid-overlap).
+                const double li = ri - 0.5 * overlap, lj = rj - 0.5 * overlap;
+                Vec2 vrel = vel[bj] - vel[bi];
+                double spin_t = 0.0; // tangential velocity of the contact point from spins
+                Vec2 arm_i{}, arm_j{};
+                if constexpr (Single) {
+                    // Arms along the normal: omega x arm = omega l t, and arm x f = l F_t.
+                    spin_t = omega[bi] * li + omega[bj] * lj;
+                } else {
+                    arm_i = off[i] + li * nrm;
+                    arm_j = off[j] - lj * nrm;
+                    vrel += cross(omega[bj], arm_j) - cross(omega[bi], arm_i);
                 }
-                const Vec2 vrel =
-                    (vel[bj] + cross(omega[bj], arm_j)) - (vel[bi] + cross(omega[bi], arm_i));
                 ContactKinematics kin;
                 kin.overlap = overlap;
                 kin.overlap_rate = -dot(vrel, nrm);
-                kin.tangential_velocity = dot(vrel, tan);
+                kin.tangential_velocity = dot(vrel, tan) - spin_t;
                 kin.dt = dt;
                 kin.effective_mass = meff[k];
                 kin.radius_i = ri;
@@ -688,7 +693,14 @@ private:
                 const ContactResponse<State> res = Law::evaluate(P, state[k], kin);
                 new_state[k] = res.state;
                 const Vec2 f = res.tangential_force * tan - res.normal_force * nrm;
-                const double ti = cross(arm_i, f), tj = -cross(arm_j, f);
+                double ti, tj;
+                if constexpr (Single) {
+                    ti = li * res.tangential_force;
+                    tj = lj * res.tangential_force;
+                } else {
+                    ti = cross(arm_i, f);
+                    tj = -cross(arm_j, f);
+                }
                 out_force[k] = f;
                 if (direct) {
                     force[bi] += f;
@@ -835,7 +847,11 @@ private:
         double worst = 0.0;
         if (a_.all_single_pebble_bodies()) {
             const Vec2* body = a_.body_position.data();
-            for (std::size_t p = 0; p < n; ++p) {
+            const std::ptrdiff_t m = static_cast<std::ptrdiff_t>(n);
+#pragma omp parallel for schedule(static) reduction(max                                            \
+                                                    : worst)                                       \
+    num_threads(threads_) if (threads_ > 1 && n > detail::parallel_bodies)
+            for (std::ptrdiff_t p = 0; p < m; ++p) {
                 pos[p] = body[p];
                 worst = std::max(worst, squared_norm(body[p] - ref[p]));
             }

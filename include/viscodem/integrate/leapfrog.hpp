@@ -13,9 +13,9 @@ struct Leapfrog {
     static constexpr const char* name = "leapfrog";
     template <class Engine>
     void step(Engine& e, double dt) {
-        detail::drift(e.assembly(), dt);
+        detail::drift(e.assembly(), dt, e.threads());
         e.compute_forces(true, dt);
-        detail::kick(e.assembly(), dt);
+        detail::kick(e.assembly(), dt, e.threads());
     }
 };
 

@@ -15,9 +15,9 @@ struct VelocityVerlet {
             e.compute_forces(false, 0.0); // a(0) without advancing any history
             primed = true;
         }
-        detail::kick_drift(e.assembly(), 0.5 * dt, dt);
+        detail::kick_drift(e.assembly(), 0.5 * dt, dt, e.threads());
         e.compute_forces(true, dt);
-        detail::kick(e.assembly(), 0.5 * dt);
+        detail::kick(e.assembly(), 0.5 * dt, e.threads());
     }
 };
 

@@ -1,0 +1,223 @@
+#pragma once
+// The oil-sand model: one law set, every parameter with its source, and the function that turns
+// parameters and a temperature into the law set's parameter tuple.
+//
+// Phases and the three contact types of the paper:
+//   quartz   clump pebbles (dry);
+//   water    clump pebbles (quartz) wetted by a water region: they keep the quartz density. Only
+//            quartz pebbles are ever marked water, never bitumen discs, so that
+//              quartz-quartz, water-quartz, water-water   linear (+ bridge where wet),
+//              bitumen-bitumen, bitumen-quartz           Burgers,
+//              bitumen-water (= wet quartz)              Burgers + bridge
+//            hold exactly: a wet bitumen disc would meet quartz through the water-quartz rule
+//            (linear) and bitumen through the bitumen-water rule (a bridge inside bitumen);
+//   bitumen  bitumen discs;
+//   wall     walls (linear, frictionless).
+//
+//   auto cal = oilsand::calibrate_bitumen(p);            // SYNTHETIC DSR data (data/README.md)
+//   auto laws = oilsand::law_parameters(p, cal, bridge_volume);
+//   Simulation<oilsand::OilSandLaws, ...> sim(assembly, laws, settings, ...);
+#include <array>
+#include <cmath>
+#include <cstddef>
+#include <string>
+
+#include "viscodem/calibrate/dsr_data.hpp"
+#include "viscodem/calibrate/micro_macro.hpp"
+#include "viscodem/calibrate/tts.hpp"
+#include "viscodem/contact/burgers.hpp"
+#include "viscodem/contact/by_phase.hpp"
+#include "viscodem/contact/capillary.hpp"
+#include "viscodem/contact/linear.hpp"
+#include "viscodem/contact/sum.hpp"
+#include "viscodem/core/error.hpp"
+#include "viscodem/core/phase.hpp"
+
+namespace viscodem::oilsand {
+
+using WetLinear = Sum<Linear, Capillary<>>;
+using WetBurgers = Sum<Burgers, Capillary<>>;
+
+using OilSandLaws = ByPhase<Rule<phase::quartz, phase::quartz, Linear>,
+                            Rule<phase::water, phase::water, WetLinear>,
+                            Rule<phase::water, phase::quartz, WetLinear>,
+                            Rule<phase::bitumen, phase::bitumen, Burgers>,
+                            Rule<phase::bitumen, phase::quartz, Burgers>,
+                            Rule<phase::bitumen, phase::water, WetBurgers>,
+                            Rule<phase::any, phase::wall, Linear>>;
+using LawParameters = OilSandLaws::params_type;
+
+/// Rule indices of OilSandLaws (the order of the rules above).
+namespace rule {
+inline constexpr std::size_t quartz_quartz = 0, water_water = 1, water_quartz = 2,
+                             bitumen_bitumen = 3, bitumen_quartz = 4, bitumen_water = 5, wall = 6;
+inline constexpr std::size_t count = OilSandLaws::size;
+inline constexpr std::array<const char*, count> names{
+    "quartz-quartz linear",    "water-water linear+bridge",     "water-quartz linear+bridge",
+    "bitumen-bitumen burgers", "bitumen-quartz burgers", "bitumen-water burgers+bridge",
+    "wall linear"};
+/// The rules that hold a water bridge.
+inline constexpr std::array<std::size_t, 3> wet{water_water, water_quartz, bitumen_water};
+} // namespace rule
+static_assert(rule::count == 7);
+
+/// Every parameter of the model. Sources: measured (none: there are no measured inputs yet),
+/// fitted (to the SYNTHETIC DSR data), ASSUMED (a choice), UNCONFIRMED (from a source we could
+/// not confirm). PHYSICS.md section 9 has the table these come from.
+struct OilSandParameters {
+    double temperature_C = 10.0; ///< input; must lie inside the DSR data's range
+
+    // Quartz-quartz (linear, PHYSICS.md 8.2).
+    /// k_n [N/m]: ASSUMED. Real quartz E t = 9.5e10 N/m (UNCONFIRMED E = 95 GPa, t = 1 m), scaled
+    /// down 24x so the time step stays workable. Note: at -30 degC the stiffest bitumen Maxwell
+    /// spring (bitumen-quartz normal, about 3.3e9 N/m with the synthetic data) is close to it.
+    double quartz_normal_stiffness = 4e9;
+    double quartz_stiffness_ratio = 1.5; ///< kappa = k_n / k_t [-]: ASSUMED (1.5-2.5)
+    double quartz_friction = 0.5;        ///< mu [-]: ASSUMED
+    double quartz_damping_ratio = 0.1;   ///< normal dashpot beta_n [-]: ASSUMED (0.05-0.2)
+    /// Walls: linear, frictionless, k_n [N/m]; 0 takes the quartz k_n (ASSUMED).
+    double wall_normal_stiffness = 0.0;
+    double wall_damping_ratio = 0.1; ///< ASSUMED, as quartz
+
+    // Bitumen (Burgers, fitted to SYNTHETIC DSR data through the master curve).
+    std::string dsr_csv;                  ///< G', G'' isotherms (data/bitumen_dsr.csv: SYNTHETIC)
+    double reference_temperature_C = 10.; ///< master-curve reference (an isotherm of the data)
+    calibrate::ShiftForm shift = calibrate::ShiftForm::arrhenius; ///< ASSUMED form
+    calibrate::FrequencyWindow window{10.0, 100.0}; ///< fit window [rad/s]: ASSUMED
+    double bitumen_poisson_ratio = 0.35;            ///< ASSUMED
+    double quartz_young_modulus = 95e9;             ///< bitumen-quartz series spring: UNCONFIRMED
+    double quartz_poisson_ratio = 0.08;             ///< UNCONFIRMED
+    double bitumen_friction = 0.3;                  ///< mu_b [-]: ASSUMED
+    /// Tension while the gap is below bond_gap_ratio R (R: bitumen_disc_radius): ASSUMED 0.1.
+    double bond_gap_ratio = 0.1;
+    double bitumen_disc_radius = 28e-6; ///< largest bitumen disc [m] (7 px of the micrograph)
+    BurgersScheme burgers_scheme = BurgersScheme::central;
+
+    // Water bridges (Willett, PHYSICS.md 7).
+    double surface_tension = 0.0728; ///< gamma [N/m] at 20 degC: standard
+    double contact_angle_deg = 10.0; ///< theta: ASSUMED (0-20 deg)
+
+    // Materials.
+    double quartz_density = 2650.0;  ///< [kg/m^3]: standard
+    double bitumen_density = 1010.0; ///< [kg/m^3]: AGS Rep. 57 (1002-1027)
+    double thickness = 1.0;          ///< t [m]: ASSUMED (PFC2D unit thickness)
+
+    double wall_stiffness() const {
+        return wall_normal_stiffness > 0.0 ? wall_normal_stiffness : quartz_normal_stiffness;
+    }
+
+    void validate() const {
+        require_finite("temperature_C [degC]", temperature_C);
+        require_positive("quartz normal_stiffness [N/m]", quartz_normal_stiffness);
+        require_positive("quartz stiffness_ratio k_n/k_t", quartz_stiffness_ratio);
+        require_non_negative("quartz friction", quartz_friction);
+        require_in_range("quartz damping_ratio", quartz_damping_ratio, 0.0, 1.0);
+        require_non_negative("wall normal_stiffness [N/m]", wall_normal_stiffness);
+        require_in_range("wall damping_ratio", wall_damping_ratio, 0.0, 1.0);
+        require(!dsr_csv.empty(), "bitumen dsr_csv: a DSR data file is required");
+        require_finite("bitumen reference_temperature_C [degC]", reference_temperature_C);
+        window.validate();
+        require_in_range("bitumen poisson_ratio", bitumen_poisson_ratio, -1.0, 0.5 + 1e-12);
+        require_positive("quartz young_modulus [Pa]", quartz_young_modulus);
+        require_in_range("quartz poisson_ratio", quartz_poisson_ratio, -1.0, 0.5 + 1e-12);
+        require_non_negative("bitumen friction", bitumen_friction);
+        require_non_negative("bitumen bond_gap_ratio", bond_gap_ratio);
+        require_positive("bitumen_disc_radius [m]", bitumen_disc_radius);
+        require_positive("water surface_tension [N/m]", surface_tension);
+        require_in_range("water contact_angle_deg", contact_angle_deg, 0.0, 90.0);
+        require_positive("quartz density [kg/m^3]", quartz_density);
+        require_positive("bitumen density [kg/m^3]", bitumen_density);
+        require_positive("thickness [m]", thickness);
+    }
+};
+
+/// The bitumen calibration at the model temperature.
+struct BitumenCalibration {
+    calibrate::MasterCurve master;
+    calibrate::BurgersFit fit;                    ///< shear G1, eta1, G2, eta2 at temperature_C
+    calibrate::BitumenContactParameters contacts; ///< bitumen-bitumen and bitumen-quartz
+};
+
+/// fit_master_curve(read_dsr_csv(data), shift, T_ref), burgers_at_temperature(T, window),
+/// contact_parameters(nu, t). A temperature outside the data's range is an input_error.
+inline BitumenCalibration calibrate_bitumen(const OilSandParameters& p) {
+    p.validate();
+    BitumenCalibration c;
+    c.master = calibrate::fit_master_curve(calibrate::read_dsr_csv(p.dsr_csv), p.shift,
+                                           p.reference_temperature_C);
+    if (!(p.temperature_C >= c.master.min_temperature_C &&
+          p.temperature_C <= c.master.max_temperature_C))
+        throw input_error(detail::concat("temperature_C = ", p.temperature_C,
+                                         " degC is outside the range of the DSR data '", p.dsr_csv,
+                                         "' [", c.master.min_temperature_C, ", ",
+                                         c.master.max_temperature_C, "] degC"));
+    c.fit = calibrate::burgers_at_temperature(c.master, p.temperature_C, p.window);
+    c.contacts = calibrate::contact_parameters(
+        c.fit.shear, {.bitumen_poisson_ratio = p.bitumen_poisson_ratio,
+                      .thickness_m = p.thickness,
+                      .quartz_young_modulus_Pa = p.quartz_young_modulus,
+                      .quartz_poisson_ratio = p.quartz_poisson_ratio});
+    return c;
+}
+
+/// The parameter tuple of OilSandLaws; bridge_volume [m^3] per bridge (> 0).
+inline LawParameters law_parameters(const OilSandParameters& p, const BitumenCalibration& c,
+                                    double bridge_volume) {
+    p.validate();
+    require_positive("capillary bridge_volume [m^3]", bridge_volume);
+    const Linear::Params quartz{.normal_stiffness = p.quartz_normal_stiffness,
+                                .tangential_stiffness =
+                                    p.quartz_normal_stiffness / p.quartz_stiffness_ratio,
+                                .friction = p.quartz_friction,
+                                .normal_damping_ratio = p.quartz_damping_ratio};
+    const Linear::Params wall{.normal_stiffness = p.wall_stiffness(),
+                              .normal_damping_ratio = p.wall_damping_ratio};
+    const capillary::Params bridge{.bridge_volume = bridge_volume,
+                                   .surface_tension = p.surface_tension,
+                                   .contact_angle_deg = p.contact_angle_deg};
+    const auto burgers = [&](const calibrate::ContactBurgers& e) {
+        Burgers::Params b;
+        b.normal = e.normal;
+        b.shear = e.shear;
+        b.friction = p.bitumen_friction;
+        b.tension = p.bond_gap_ratio > 0.0;
+        b.bond_gap = p.bond_gap_ratio * p.bitumen_disc_radius;
+        b.scheme = p.burgers_scheme;
+        return b;
+    };
+    const Burgers::Params bb = burgers(c.contacts.bitumen_bitumen);
+    const Burgers::Params bq = burgers(c.contacts.bitumen_quartz);
+    return {quartz, WetLinear::Params{quartz, bridge}, WetLinear::Params{quartz, bridge},
+            bb,     bq,
+            // A wet pebble is quartz: bitumen meets it through the bitumen-quartz element.
+            WetBurgers::Params{bq, bridge}, wall};
+}
+
+/// Sets the bridge volume of every wet rule.
+inline void set_bridge_volume(LawParameters& laws, double volume) {
+    require_positive("capillary bridge_volume [m^3]", volume);
+    std::get<rule::water_water>(laws).second.bridge_volume = volume;
+    std::get<rule::water_quartz>(laws).second.bridge_volume = volume;
+    std::get<rule::bitumen_water>(laws).second.bridge_volume = volume;
+}
+
+/// The rule the model gives a pebble pair by their phases, written out independently of
+/// ByPhase (tests compare the two); -1 for a pair the model does not produce.
+constexpr int expected_rule(PhaseId a, PhaseId b) {
+    using namespace phase;
+    if (a == wall || b == wall) return int(rule::wall);
+    if (a > b) {
+        const PhaseId t = a;
+        a = b;
+        b = t;
+    } // quartz 0 < bitumen 1 < water 2
+    if (a == quartz && b == quartz) return int(rule::quartz_quartz);
+    if (a == water && b == water) return int(rule::water_water);
+    if (a == quartz && b == water) return int(rule::water_quartz);
+    if (a == bitumen && b == bitumen) return int(rule::bitumen_bitumen);
+    if (a == quartz && b == bitumen) return int(rule::bitumen_quartz);
+    if (a == bitumen && b == water) return int(rule::bitumen_water);
+    return -1;
+}
+
+} // namespace viscodem::oilsand
