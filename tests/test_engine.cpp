@@ -101,8 +101,7 @@ TEST_CASE("incline: a block sticks below tan(theta) = mu and slides at g (sin - 
     SUBCASE("slides") {
         const double th = 30.0 * std::numbers::pi / 180.0;
         const auto o = incline(30.0, 0.3, false);
-        CHECK(o.acceleration ==
-              rel_approx(g * (std::sin(th) - 0.3 * std::cos(th))).epsilon(0.01));
+        CHECK(o.acceleration == rel_approx(g * (std::sin(th) - 0.3 * std::cos(th))).epsilon(0.01));
     }
     SUBCASE("a free disc rolls without slipping at 2/3 g sin(theta)") {
         const double th = 20.0 * std::numbers::pi / 180.0;
@@ -276,4 +275,81 @@ TEST_CASE("bad input is refused with a message naming the quantity and the value
     CHECK(overlap.find(
               "initial overlap of pebble 0 with pebble 1 is 0.005 m = 0.5 of the smaller radius") !=
           std::string::npos);
+}
+
+TEST_CASE("the critical time step accounts for contact damping") {
+    // A disc pressed between two walls: k = 2 k_n, the damped explicit limit is
+    // 2 (sqrt(1 + z^2) - z) sqrt(m / k) for a dashpot of ratio z.
+    const auto run = [](double beta, double dt_fraction, double& dt_crit) {
+        Assembly a;
+        a.add_disc(
+            {.center = {0.0, 0.0}, .radius = 0.01, .density = 2650.0, .velocity = {1e-4, 0.0}});
+        a.add_wall({.a = {-0.0099, 1.0}, .b = {-0.0099, -1.0}});
+        a.add_wall({.a = {0.0099, -1.0}, .b = {0.0099, 1.0}});
+        const Linear::Params p{
+            .normal_stiffness = 1e6, .normal_damping_ratio = beta, .no_tension = false};
+        Simulation<Linear> probe(a, {p}, {.time_step = 1e-9, .log = nullptr});
+        dt_crit = probe.critical_time_step();
+        Simulation<Linear> sim(a, {p}, {.time_step = dt_fraction * dt_crit, .log = nullptr});
+        const double e0 = sim.assembly().kinetic_energy() + sim.stored_energy();
+        sim.run(2000);
+        return (sim.assembly().kinetic_energy() + sim.stored_energy()) / e0;
+    };
+    double undamped = 0.0, damped = 0.0;
+    run(0.0, 0.5, undamped);
+    const double growth = run(0.9, 0.99, damped);
+    CHECK(damped == rel_approx(undamped * (std::sqrt(1.0 + 0.81) - 0.9)).epsilon(1e-9));
+    CHECK(growth < 1.0); // stable just below the damped limit (it blew up without the factor)
+}
+
+namespace {
+// A law that refuses contacts: its error must reach the caller from a threaded force pass.
+struct Refusing {
+    struct Params {};
+    struct State {};
+    static void validate(const Params&) {}
+    static double stiffness(const Params&) { return 1e4; }
+    static double reach(const Params&, double, double) { return 0.0; }
+    static ContactResponse<State> evaluate(const Params&, const State&,
+                                           const ContactKinematics& k) {
+        if (k.overlap > 0.0) throw input_error("refusing law: contact with overlap");
+        return {};
+    }
+};
+} // namespace
+
+TEST_CASE("an error thrown by a law inside a threaded force pass reaches the caller") {
+    Assembly a;
+    for (int i = 0; i < 80; ++i)
+        for (int j = 0; j < 80; ++j)
+            a.add_disc({.center = {i * 0.0199, j * 0.0199}, .radius = 0.01, .density = 2650.0});
+    for (int threads : {1, 2}) {
+        CAPTURE(threads);
+        CHECK(error_of([&] {
+                  Simulation<Refusing> sim(a, {Refusing::Params{}},
+                                           {.time_step = 1e-5, .threads = threads, .log = nullptr});
+                  sim.step();
+              }).find("refusing law") != std::string::npos);
+    }
+}
+
+TEST_CASE("contact stress of a rigid clump squeezed between walls equals the wall stress") {
+    // Two overlapping pebbles in one rigid body; walls at x = -+(1.5 r - delta).
+    const double r = 0.01, delta = 1e-5, h = 0.05;
+    Assembly a;
+    const PebbleSpec pebbles[] = {{{-0.5 * r, 0.0}, r}, {{0.5 * r, 0.0}, r}};
+    a.add_rigid_body(pebbles, {.mass = 1.0, .centroid = {0.0, 0.0}, .inertia = 1e-4});
+    const double x = 1.5 * r - delta;
+    a.add_wall({.a = {-x, 0.5 * h}, .b = {-x, -0.5 * h}});
+    a.add_wall({.a = {x, -0.5 * h}, .b = {x, 0.5 * h}});
+    Simulation<Linear> sim(a, {Linear::Params{.normal_stiffness = 1e6}},
+                           {.time_step = 1e-6, .log = nullptr});
+    sim.compute_forces(false, 0.0);
+    double sxx = 0.0;
+    sim.for_each_contact([&](const ContactView& c) { sxx -= c.force_on_i.x * c.body_branch.x; });
+    sxx /= (2.0 * x) * h * a.thickness;
+    const double wall = sim.assembly().walls[0].normal_stress(a.thickness);
+    CHECK(wall == rel_approx(1e6 * delta / h).epsilon(1e-12));
+    // Love-Weber arms end at mid-overlap, 1.5 r - delta/2 from the centroid, the walls at x.
+    CHECK(sxx == rel_approx(wall * (1.5 * r - 0.5 * delta) / x).epsilon(1e-12));
 }

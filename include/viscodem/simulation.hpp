@@ -14,6 +14,8 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
+#include <exception>
 #include <iostream>
 #include <limits>
 #include <ostream>
@@ -92,6 +94,9 @@ struct ContactView {
     Vec2 branch{};        ///< centre of i to centre of j (or to the contact point) [m]
     double overlap = 0.0; ///< [m], negative across a gap
     Vec2 force_on_i{};    ///< [N]
+    /// Centroid of i's body to centroid of j's body (or to the contact point) [m]: the branch of
+    /// the Love-Weber stress, which for clumps must span the bodies, not the pebbles.
+    Vec2 body_branch{};
 };
 
 namespace detail {
@@ -109,6 +114,12 @@ void observer_begin(Obs& o, const Sim& s, std::size_t steps) {
 template <class Obs, class Sim>
 void observer_end(Obs& o, const Sim& s) {
     if constexpr (requires { o.end(s); }) o.end(s);
+}
+/// True when a contact state equals a fresh one (nothing stored).
+template <class State>
+bool is_fresh(const State& s) {
+    static const State fresh{};
+    return std::memcmp(&s, &fresh, sizeof(State)) == 0;
 }
 inline std::uint64_t pair_key(std::uint32_t a, std::uint32_t b) {
     return (std::uint64_t(a) << 32) | b;
@@ -222,6 +233,7 @@ public:
     /// Evaluates every contact with `dt` since the committed state; commits the new states
     /// (and books the energy) only when `commit`. Leaves the unbalanced loads in the bodies.
     void compute_forces(bool commit, double dt) {
+        if (a_.walls.size() != wall_reference_.size()) adopt_new_walls();
         if (refresh_pebbles_and_check_skin()) rebuild();
         double dissipated = 0.0;
         if (direct_accumulation_) {
@@ -434,15 +446,24 @@ public:
     }
 
     /// Per body: sqrt(m / K_t) and sqrt(I / K_r), K_t the sum of the stiffness of its contacts
-    /// (law.stiffness, the Maxwell spring for Burgers), K_r the sum of k |arm|^2. A body without
-    /// contacts counts one contact of the stiffest law its phases can meet. sqrt(m/k) is half the
-    /// exact stability limit 2 sqrt(m/k) of one mass on one spring.
+    /// (law.stiffness, the Maxwell spring for Burgers), K_r the sum of k |arm|^2, times
+    /// sqrt(1 + z^2) - z for the largest damping ratio z of its contacts (laws with a
+    /// damping_ratio hook). A body without contacts counts one contact of the stiffest law its
+    /// phases can meet. sqrt(m/k) is half the exact limit 2 sqrt(m/k) of an undamped mass on a
+    /// spring; with damping the limit is 2 (sqrt(1 + z^2) - z) sqrt(m/k).
     double critical_time_step() const {
         const std::size_t nb = a_.body_count();
-        std::vector<double> kt(nb, 0.0), kr(nb, 0.0);
+        std::vector<double> kt(nb, 0.0), kr(nb, 0.0), damped(nb, 1.0);
         for_each_contact([&](const ContactView& c) {
             const double k = stiffness_of(c.rule);
             const auto bi = a_.pebble_body[c.i];
+            // A dashpot of ratio z in parallel lowers the explicit limit by sqrt(1 + z^2) - z.
+            const double z = damping_ratio_of(
+                c.rule, c.is_wall ? a_.body_mass[bi] : effective_mass(bi, a_.pebble_body[c.j]));
+            const double factor = std::sqrt(1.0 + z * z) - z;
+            damped[bi] = std::min(damped[bi], factor);
+            if (!c.is_wall)
+                damped[a_.pebble_body[c.j]] = std::min(damped[a_.pebble_body[c.j]], factor);
             const Vec2 arm_i = c.point - (a_.pebble_position[c.i] - a_.pebble_offset[c.i]);
             kt[bi] += k;
             kr[bi] += k * squared_norm(a_.domain.minimum_image(arm_i));
@@ -466,8 +487,8 @@ public:
                 kt[b] = k;
                 kr[b] = k * arm * arm;
             }
-            if (kt[b] > 0.0) dt = std::min(dt, std::sqrt(a_.body_mass[b] / kt[b]));
-            if (kr[b] > 0.0) dt = std::min(dt, std::sqrt(a_.body_inertia[b] / kr[b]));
+            if (kt[b] > 0.0) dt = std::min(dt, damped[b] * std::sqrt(a_.body_mass[b] / kt[b]));
+            if (kr[b] > 0.0) dt = std::min(dt, damped[b] * std::sqrt(a_.body_inertia[b] / kr[b]));
         }
         return dt;
     }
@@ -489,7 +510,8 @@ public:
                 const Vec2 n = dist > 0.0 ? d / dist : Vec2{1.0, 0.0};
                 const double overlap = ri + rj - dist;
                 f(ContactView{R, i, j, false, a_.pebble_position[i] + (ri - 0.5 * overlap) * n, n,
-                              d, overlap, pair_force_[L.offset + k]});
+                              d, overlap, pair_force_[L.offset + k],
+                              d + a_.pebble_offset[i] - a_.pebble_offset[j]});
             }
             for (std::size_t k = 0; k < L.wall_pebble.size(); ++k) {
                 const auto p = L.wall_pebble[k];
@@ -504,7 +526,8 @@ public:
                 const double overlap = rp - dist;
                 const Vec2 point = x + (rp - 0.5 * overlap) * n;
                 f(ContactView{R, p, L.wall_index[k], true, point, n, point - x, overlap,
-                              wall_forces_[wall_offset(R) + k].force_on_i});
+                              wall_forces_[wall_offset(R) + k].force_on_i,
+                              point - x + a_.pebble_offset[p]});
             }
         });
     }
@@ -560,6 +583,19 @@ private:
             (f(std::integral_constant<std::size_t, R>{}), ...);
         }
         (std::make_index_sequence<rule_count>{});
+    }
+
+    /// The law's damping ratio of its stiffest path at this effective mass (0 for laws without
+    /// a damping_ratio hook: their viscosity is in series with the spring, as in Burgers).
+    double damping_ratio_of(std::size_t rule, double effective_mass) const {
+        double z = 0.0;
+        for_each_rule([&](auto r) {
+            constexpr std::size_t R = decltype(r)::value;
+            using Law = law_t<R>;
+            if constexpr (requires(const typename Law::Params& p) { Law::damping_ratio(p, 1.0); })
+                if (R == rule) z = Law::damping_ratio(std::get<R>(lists_).params, effective_mass);
+        });
+        return z;
     }
 
     double stiffness_of(std::size_t rule) const {
@@ -636,6 +672,7 @@ private:
         double* torque = a_.body_torque.data();
         std::array<double, 256> part_e{};
         std::array<std::size_t, 256> part_n{};
+        std::exception_ptr error;
         const int nt = std::min(threads_, 256);
 #pragma omp parallel num_threads(nt) if (!direct)
         {
@@ -648,75 +685,95 @@ private:
             const std::size_t end = n * std::size_t(tid + 1) / std::size_t(nth);
             double e = 0.0;
             std::size_t active = 0;
-            for (std::size_t k = begin; k < end; ++k) {
-                const std::uint32_t i = ci[k], j = cj[k];
-                Vec2 d = pos[j] - pos[i];
-                if constexpr (Periodic) {
-                    if (image[k] != 4) d -= shift[image[k]]; // few pairs straddle the box
+            // An exception may not leave an OpenMP region: keep the first, rethrow after it.
+            try {
+                for (std::size_t k = begin; k < end; ++k) {
+                    const std::uint32_t i = ci[k], j = cj[k];
+                    Vec2 d = pos[j] - pos[i];
+                    if constexpr (Periodic) {
+                        if (image[k] != 4) d -= shift[image[k]]; // few pairs straddle the box
+                    }
+                    const double ri = rad[i], rj = rad[j];
+                    const double lim = ri + rj + Law::reach(P, ri, rj);
+                    const double dist2 = squared_norm(d);
+                    if (dist2 >= lim * lim) {
+                        if constexpr (HasStoredEnergy<Law>) {
+                            // A contact dropped with energy in its springs (a broken bond) releases
+                            // it: book it as dissipated so the energy balance closes.
+                            if (commit && !detail::is_fresh(state[k])) {
+                                ContactKinematics kin;
+                                kin.overlap = ri + rj - std::sqrt(dist2);
+                                kin.effective_mass = meff[k];
+                                kin.radius_i = ri;
+                                kin.radius_j = rj;
+                                kin.thickness = thickness;
+                                e += Law::stored_energy(P, state[k], kin);
+                            }
+                        }
+                        new_state[k] = State{};
+                        out_force[k] = Vec2{};
+                        if (!direct) out_torque_i[k] = out_torque_j[k] = 0.0;
+                        continue;
+                    }
+                    const double dist = std::sqrt(dist2);
+                    const Vec2 nrm = dist > 0.0 ? (1.0 / dist) * d : Vec2{1.0, 0.0};
+                    const Vec2 tan = perp(nrm);
+                    const double overlap = ri + rj - dist;
+                    const std::uint32_t bi = Single ? i : body[i], bj = Single ? j : body[j];
+                    // Lever arms from the body centres to the contact point (mid-overlap).
+                    const double li = ri - 0.5 * overlap, lj = rj - 0.5 * overlap;
+                    Vec2 vrel = vel[bj] - vel[bi];
+                    double spin_t = 0.0; // tangential velocity of the contact point from spins
+                    Vec2 arm_i{}, arm_j{};
+                    if constexpr (Single) {
+                        // Arms along the normal: omega x arm = omega l t, and arm x f = l F_t.
+                        spin_t = omega[bi] * li + omega[bj] * lj;
+                    } else {
+                        arm_i = off[i] + li * nrm;
+                        arm_j = off[j] - lj * nrm;
+                        vrel += cross(omega[bj], arm_j) - cross(omega[bi], arm_i);
+                    }
+                    ContactKinematics kin;
+                    kin.overlap = overlap;
+                    kin.overlap_rate = -dot(vrel, nrm);
+                    kin.tangential_velocity = dot(vrel, tan) - spin_t;
+                    kin.dt = dt;
+                    kin.effective_mass = meff[k];
+                    kin.radius_i = ri;
+                    kin.radius_j = rj;
+                    kin.thickness = thickness;
+                    const ContactResponse<State> res = Law::evaluate(P, state[k], kin);
+                    new_state[k] = res.state;
+                    const Vec2 f = res.tangential_force * tan - res.normal_force * nrm;
+                    double ti, tj;
+                    if constexpr (Single) {
+                        ti = li * res.tangential_force;
+                        tj = lj * res.tangential_force;
+                    } else {
+                        ti = cross(arm_i, f);
+                        tj = -cross(arm_j, f);
+                    }
+                    out_force[k] = f;
+                    if (direct) {
+                        force[bi] += f;
+                        force[bj] -= f;
+                        torque[bi] += ti;
+                        torque[bj] += tj;
+                    } else {
+                        out_torque_i[k] = ti;
+                        out_torque_j[k] = tj;
+                    }
+                    e += res.dissipated;
+                    ++active;
                 }
-                const double ri = rad[i], rj = rad[j];
-                const double lim = ri + rj + Law::reach(P, ri, rj);
-                const double dist2 = squared_norm(d);
-                if (dist2 >= lim * lim) {
-                    new_state[k] = State{};
-                    out_force[k] = Vec2{};
-                    if (!direct) out_torque_i[k] = out_torque_j[k] = 0.0;
-                    continue;
-                }
-                const double dist = std::sqrt(dist2);
-                const Vec2 nrm = dist > 0.0 ? (1.0 / dist) * d : Vec2{1.0, 0.0};
-                const Vec2 tan = perp(nrm);
-                const double overlap = ri + rj - dist;
-                const std::uint32_t bi = Single ? i : body[i], bj = Single ? j : body[j];
-                // Lever arms from the body centres to the contact point (mid-overlap).
-                const double li = ri - 0.5 * overlap, lj = rj - 0.5 * overlap;
-                Vec2 vrel = vel[bj] - vel[bi];
-                double spin_t = 0.0; // tangential velocity of the contact point from spins
-                Vec2 arm_i{}, arm_j{};
-                if constexpr (Single) {
-                    // Arms along the normal: omega x arm = omega l t, and arm x f = l F_t.
-                    spin_t = omega[bi] * li + omega[bj] * lj;
-                } else {
-                    arm_i = off[i] + li * nrm;
-                    arm_j = off[j] - lj * nrm;
-                    vrel += cross(omega[bj], arm_j) - cross(omega[bi], arm_i);
-                }
-                ContactKinematics kin;
-                kin.overlap = overlap;
-                kin.overlap_rate = -dot(vrel, nrm);
-                kin.tangential_velocity = dot(vrel, tan) - spin_t;
-                kin.dt = dt;
-                kin.effective_mass = meff[k];
-                kin.radius_i = ri;
-                kin.radius_j = rj;
-                kin.thickness = thickness;
-                const ContactResponse<State> res = Law::evaluate(P, state[k], kin);
-                new_state[k] = res.state;
-                const Vec2 f = res.tangential_force * tan - res.normal_force * nrm;
-                double ti, tj;
-                if constexpr (Single) {
-                    ti = li * res.tangential_force;
-                    tj = lj * res.tangential_force;
-                } else {
-                    ti = cross(arm_i, f);
-                    tj = -cross(arm_j, f);
-                }
-                out_force[k] = f;
-                if (direct) {
-                    force[bi] += f;
-                    force[bj] -= f;
-                    torque[bi] += ti;
-                    torque[bj] += tj;
-                } else {
-                    out_torque_i[k] = ti;
-                    out_torque_j[k] = tj;
-                }
-                e += res.dissipated;
-                ++active;
+            } catch (...) {
+#pragma omp critical(viscodem_force_error)
+                if (!error) error = std::current_exception();
             }
             part_e[tid] = e;
             part_n[tid] = active;
         }
+        if (error) std::rethrow_exception(error);
         double e = 0.0;
         std::size_t active = 0;
         for (int t = 0; t < nt; ++t) {
@@ -766,6 +823,16 @@ private:
             const double lim = r + Law::reach(P, r, 0.0);
             const double dist2 = squared_norm(d);
             if (dist2 >= lim * lim) {
+                if constexpr (HasStoredEnergy<Law>) {
+                    if (commit && !detail::is_fresh(L.wall_state[k])) {
+                        ContactKinematics kin;
+                        kin.overlap = r - std::sqrt(dist2);
+                        kin.effective_mass = a_.body_mass[a_.pebble_body[p]];
+                        kin.radius_i = r;
+                        kin.thickness = a_.thickness;
+                        e += Law::stored_energy(P, L.wall_state[k], kin);
+                    }
+                }
                 L.wall_next[k] = State{};
                 out[k] = ContactForce{};
                 continue;
@@ -1050,7 +1117,15 @@ private:
                 "): reduce it, soften the contacts or scale the masses"));
     }
 
+    /// Walls added to the assembly after construction join at the next force pass.
+    void adopt_new_walls() {
+        for (const auto& w : a_.walls) w.validate();
+        check_phase_coverage();
+        rebuild();
+    }
+
     void begin_run(std::size_t steps) {
+        if (a_.walls.size() != wall_reference_.size()) adopt_new_walls();
         refresh_effective_masses();
         dt_crit_ = critical_time_step();
         refuse_supercritical();

@@ -57,6 +57,13 @@ struct Linear {
     }
     static double reach(const Params&, double, double) { return 0.0; }
 
+    /// Damping ratio of the normal path at effective mass m (the critical time step uses it).
+    static double damping_ratio(const Params& p, double m) {
+        const double c = dashpot(p.normal_damping, p.normal_damping_ratio, p.normal_damping_rate,
+                                 p.normal_stiffness, m);
+        return c / (2.0 * std::sqrt(m * p.normal_stiffness));
+    }
+
     static double dashpot(double c, double ratio, double rate, double k, double m) {
         return ratio != 0.0 ? 2.0 * ratio * std::sqrt(m * k) : c + rate * m;
     }

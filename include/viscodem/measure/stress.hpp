@@ -103,18 +103,19 @@ struct StressTensor {
     }
 };
 
-/// Love-Weber average over every active contact of `sim` (pairs: branch centre to centre; walls:
-/// the pebble's half only, branch centre to contact point), divided by area * thickness.
+/// Love-Weber average over every active contact of `sim` (pairs: branch between the two bodies'
+/// centroids; walls: the body's half only, centroid to contact point), divided by area *
+/// thickness. Body branches keep rigid clumps right: their internal forces never enter.
 /// `area` [m^2] is the region the contacts fill, e.g. box_geometry(...).area().
 template <class Sim>
 StressTensor contact_stress(const Sim& sim, double area) {
     require_positive("contact_stress area [m^2]", area);
     StressTensor s;
     sim.for_each_contact([&](const auto& c) {
-        s.xx += c.force_on_i.x * c.branch.x;
-        s.xy += c.force_on_i.x * c.branch.y;
-        s.yx += c.force_on_i.y * c.branch.x;
-        s.yy += c.force_on_i.y * c.branch.y;
+        s.xx += c.force_on_i.x * c.body_branch.x;
+        s.xy += c.force_on_i.x * c.body_branch.y;
+        s.yx += c.force_on_i.y * c.body_branch.x;
+        s.yy += c.force_on_i.y * c.body_branch.y;
     });
     // A compressive contact pushes pebble i away from j: f_i . l < 0, hence the minus sign.
     const double scale = -1.0 / (area * sim.assembly().thickness);
