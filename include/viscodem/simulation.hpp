@@ -150,6 +150,7 @@ public:
         require_positive("thickness [m]", a_.thickness);
         if constexpr (requires { damping_.validate(); }) damping_.validate();
         for (const auto& w : a_.walls) w.validate();
+        refuse_periodic_walls();
         a_.finalise();
         for_each_rule([&](auto r) {
             constexpr std::size_t R = decltype(r)::value;
@@ -1117,9 +1118,19 @@ private:
                 "): reduce it, soften the contacts or scale the masses"));
     }
 
+    /// Pebble-wall contacts are measured without periodic images, so a wall in a periodic box
+    /// would lose the pebbles that cross the seam: refused rather than wrong.
+    void refuse_periodic_walls() const {
+        if (a_.domain.any_periodic() && !a_.walls.empty())
+            throw input_error(
+                detail::concat("walls are not supported in a periodic box (", a_.walls.size(),
+                               " walls given): wall contacts do not see periodic images"));
+    }
+
     /// Walls added to the assembly after construction join at the next force pass.
     void adopt_new_walls() {
         for (const auto& w : a_.walls) w.validate();
+        refuse_periodic_walls();
         check_phase_coverage();
         rebuild();
     }
