@@ -446,36 +446,60 @@ public:
         dt_crit_ = critical_time_step();
     }
 
-    /// Per body: sqrt(m / K_t) and sqrt(I / K_r), K_t the sum of the stiffness of its contacts
-    /// (law.stiffness, the Maxwell spring for Burgers), K_r the sum of k |arm|^2, times
+    /// Per body: sqrt(m / K_t) and sqrt(I / K_r), K_t the sum of the stiffness of its candidate
+    /// contacts (within reach + skin; law.stiffness, the Maxwell spring for Burgers), K_r the sum
+    /// of k |arm|^2, times
     /// sqrt(1 + z^2) - z for the largest damping ratio z of its contacts (laws with a
     /// damping_ratio hook). A body without contacts counts one contact of the stiffest law its
     /// phases can meet. sqrt(m/k) is half the exact limit 2 sqrt(m/k) of an undamped mass on a
     /// spring; with damping the limit is 2 (sqrt(1 + z^2) - z) sqrt(m/k).
     double critical_time_step() const {
+        double dt = std::numeric_limits<double>::infinity();
+        for (double d : body_critical_time_steps()) dt = std::min(dt, d);
+        return dt;
+    }
+
+    /// critical_time_step() per body (infinity for kinematic bodies): what density scaling
+    /// needs to bring each body to a common step.
+    std::vector<double> body_critical_time_steps() const {
         const std::size_t nb = a_.body_count();
         std::vector<double> kt(nb, 0.0), kr(nb, 0.0), damped(nb, 1.0);
-        for_each_contact([&](const ContactView& c) {
-            const double k = stiffness_of(c.rule);
-            const auto bi = a_.pebble_body[c.i];
+        // Every candidate of the neighbour lists counts, not only the contacts touching now: a
+        // platen or a wall closing in within the skin is a contact of the next steps.
+        const auto add = [&](std::size_t rule, std::uint32_t body, Vec2 arm, double meff) {
+            const double k = stiffness_of(rule);
             // A dashpot of ratio z in parallel lowers the explicit limit by sqrt(1 + z^2) - z.
-            const double z = damping_ratio_of(
-                c.rule, c.is_wall ? a_.body_mass[bi] : effective_mass(bi, a_.pebble_body[c.j]));
-            const double factor = std::sqrt(1.0 + z * z) - z;
-            damped[bi] = std::min(damped[bi], factor);
-            if (!c.is_wall)
-                damped[a_.pebble_body[c.j]] = std::min(damped[a_.pebble_body[c.j]], factor);
-            const Vec2 arm_i = c.point - (a_.pebble_position[c.i] - a_.pebble_offset[c.i]);
-            kt[bi] += k;
-            kr[bi] += k * squared_norm(a_.domain.minimum_image(arm_i));
-            if (!c.is_wall) {
-                const auto bj = a_.pebble_body[c.j];
-                const Vec2 arm_j = c.point - (a_.pebble_position[c.j] - a_.pebble_offset[c.j]);
-                kt[bj] += k;
-                kr[bj] += k * squared_norm(a_.domain.minimum_image(arm_j));
+            const double z = damping_ratio_of(rule, meff);
+            kt[body] += k;
+            kr[body] += k * squared_norm(arm);
+            damped[body] = std::min(damped[body], std::sqrt(1.0 + z * z) - z);
+        };
+        for_each_rule([&](auto r) {
+            constexpr std::size_t R = decltype(r)::value;
+            const auto& L = std::get<R>(lists_);
+            for (std::size_t k = 0; k < L.i.size(); ++k) {
+                const auto i = L.i[k], j = L.j[k];
+                const auto bi = a_.pebble_body[i], bj = a_.pebble_body[j];
+                const Vec2 d =
+                    a_.domain.minimum_image(a_.pebble_position[j] - a_.pebble_position[i]);
+                const double dist = norm(d);
+                const Vec2 n = dist > 0.0 ? d / dist : Vec2{1.0, 0.0};
+                const double meff = effective_mass(bi, bj);
+                add(R, bi, a_.pebble_offset[i] + a_.pebble_radius[i] * n, meff);
+                add(R, bj, a_.pebble_offset[j] - a_.pebble_radius[j] * n, meff);
+            }
+            for (std::size_t k = 0; k < L.wall_pebble.size(); ++k) {
+                const auto p = L.wall_pebble[k];
+                const auto b = a_.pebble_body[p];
+                const Wall& w = a_.walls[L.wall_index[k]];
+                const Vec2 d = closest_point_on_segment(w.a, w.b, a_.pebble_position[p]) -
+                               a_.pebble_position[p];
+                const double dist = norm(d);
+                const Vec2 n = dist > 0.0 ? d / dist : Vec2{1.0, 0.0};
+                add(R, b, a_.pebble_offset[p] + a_.pebble_radius[p] * n, a_.body_mass[b]);
             }
         });
-        double dt = std::numeric_limits<double>::infinity();
+        std::vector<double> dt(nb, std::numeric_limits<double>::infinity());
         for (std::size_t b = 0; b < nb; ++b) {
             if (a_.is_kinematic(b)) continue;
             if (kt[b] == 0.0) {
@@ -488,8 +512,10 @@ public:
                 kt[b] = k;
                 kr[b] = k * arm * arm;
             }
-            if (kt[b] > 0.0) dt = std::min(dt, damped[b] * std::sqrt(a_.body_mass[b] / kt[b]));
-            if (kr[b] > 0.0) dt = std::min(dt, damped[b] * std::sqrt(a_.body_inertia[b] / kr[b]));
+            if (kt[b] > 0.0)
+                dt[b] = std::min(dt[b], damped[b] * std::sqrt(a_.body_mass[b] / kt[b]));
+            if (kr[b] > 0.0)
+                dt[b] = std::min(dt[b], damped[b] * std::sqrt(a_.body_inertia[b] / kr[b]));
         }
         return dt;
     }
