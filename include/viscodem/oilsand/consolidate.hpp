@@ -31,6 +31,7 @@
 #include <string>
 #include <vector>
 
+#include "viscodem/boundary/platen.hpp"
 #include "viscodem/boundary/servo.hpp"
 #include "viscodem/integrate/damping.hpp"
 #include "viscodem/integrate/leapfrog.hpp"
@@ -42,37 +43,72 @@
 
 namespace viscodem::oilsand {
 
-using ConsolidationSim = Simulation<OilSandLaws, Leapfrog, Servo, LocalDamping>;
+using ConsolidationSim = Simulation<OilSandLaws, Leapfrog, StressPlatens, LocalDamping>;
+using ServoConsolidationSim = Simulation<OilSandLaws, Leapfrog, Servo, LocalDamping>;
 /// The flagship's test stage: the consolidated sample under haversine platen control.
 using TestStageSim = Simulation<OilSandLaws, Leapfrog, Haversine, NoDamping>;
 
+/// How the box walls are driven to the target stress.
+enum class WallControl {
+    platens, ///< StressPlatens (boundary/platen.hpp): walls with mass, the default
+    servo    ///< Servo (boundary/servo.hpp): PFC's adaptive-gain velocity servo
+};
+
+inline WallControl parse_wall_control(const std::string& s) {
+    if (s == "platens") return WallControl::platens;
+    if (s == "servo") return WallControl::servo;
+    throw input_error(viscodem::detail::concat(
+        "consolidation control must be \"platens\" or \"servo\", got \"", s, "\""));
+}
+
 struct ConsolidationOptions {
-    double target_stress = 1e5;  ///< sigma_0 [Pa]: ASSUMED (PHYSICS.md 9)
-    double safety_factor = 0.3;  ///< dt / dt_crit
-    double local_damping = 0.7;  ///< PFC alpha, consolidation only
-    double gain_factor = 0.5;    ///< servo alpha
-    double max_velocity = 0.02;  ///< servo cap [m/s]: impact stress rho c v stays << target
+    double target_stress = 1e5; ///< sigma_0 [Pa]: ASSUMED (PHYSICS.md 9)
+    double safety_factor = 0.3; ///< dt / dt_crit
+    double local_damping = 0.7; ///< PFC alpha, consolidation only
+    WallControl control = WallControl::platens;
+    double platen_mass = 0.0;    ///< [kg] per wall; 0: automatic (boundary/platen.hpp)
+    double platen_damping = 0.7; ///< local damping alpha of the platens' own motion, [0, 1)
+    double gain_factor = 0.5;    ///< servo alpha (control = servo)
+    /// Wall speed cap [m/s] with true masses: impact stress rho c v stays < target. Under density
+    /// scaling by f it becomes max_velocity / sqrt(f) (the same impact force).
+    double max_velocity = 0.05;
+    /// Platen speed cap [m/s] in the scaled run; 0: none (the platen's mass and damping bound
+    /// its speed).
+    double platen_max_velocity = 0.0;
     double tolerance = 0.005;    ///< every wall within this of the target
     double kinetic_ratio = 1e-4; ///< KE / stored energy
     std::size_t hold_steps = 50;
     std::size_t max_steps = 400000;
     bool mass_scaling = true;
-    double mass_scaling_quantile = 0.1; ///< fraction of bodies that may be scaled up
-    double blow_up_factor = 20.0;       ///< guard: wall stress above this x target stops
-    std::string history_csv;            ///< BoxHistory path; empty: none
+    /// The run lasts at least relaxation_times Maxwell times C_m / K_m of the bitumen at the
+    /// run's temperature (ASSUMED 3: the Maxwell stress has relaxed to e^-3 = 5 %) ...
+    double relaxation_times = 3.0;
+    /// ... in about this many steps: uniform density scaling makes dt = n_tau tau_M / this.
+    std::size_t relaxation_steps = 20000;
+    double max_mass_scaling = 1e10; ///< cap on the uniform mass factor
+    double blow_up_factor = 20.0;   ///< guard: wall stress above this x target stops
+    std::string history_csv;        ///< BoxHistory path; empty: none
     std::size_t history_every = 100;
 
     void validate() const {
         require_positive("consolidation target_stress_Pa", target_stress);
-        require(safety_factor > 0.0 && safety_factor <= 1.0,
-                detail::concat("consolidation safety_factor must be in (0, 1], got ",
-                               safety_factor));
+        require(
+            safety_factor > 0.0 && safety_factor <= 1.0,
+            detail::concat("consolidation safety_factor must be in (0, 1], got ", safety_factor));
         require_in_range("consolidation local_damping", local_damping, 0.0, 1.0);
         require_positive("consolidation max_velocity_m_per_s", max_velocity);
         require_positive("consolidation tolerance", tolerance);
         require_positive("consolidation kinetic_ratio", kinetic_ratio);
         require(max_steps > 0, "consolidation max_steps must be > 0");
-        require_in_range("consolidation mass_scaling_quantile", mass_scaling_quantile, 0.0, 1.0);
+        require_non_negative("consolidation platen_mass_kg", platen_mass);
+        require(
+            platen_damping >= 0.0 && platen_damping < 1.0,
+            detail::concat("consolidation platen_damping must be in [0, 1), got ", platen_damping));
+        require_non_negative("consolidation relaxation_times", relaxation_times);
+        require(relaxation_steps > 0, "consolidation relaxation_steps must be > 0");
+        require(
+            max_mass_scaling >= 1.0,
+            detail::concat("consolidation max_mass_scaling must be >= 1, got ", max_mass_scaling));
         require(blow_up_factor > 1.0, "consolidation blow_up_factor must be > 1");
         require(history_every > 0, "consolidation history_every must be > 0");
     }
@@ -86,14 +122,17 @@ struct ConsolidationResult {
     std::size_t steps = 0;
     bool converged = false;
     double time_step = 0.0, dt_over_dt_crit = 0.0, test_time_step = 0.0;
-    double mass_scaling_max = 1.0;   ///< largest body mass factor
-    double mass_scaling_total = 1.0; ///< scaled total mass / true total mass
-    std::size_t scaled_bodies = 0;
+    double mass_scaling_max = 1.0;   ///< the uniform mass factor (every body) of this stage
+    double maxwell_time = 0.0;       ///< tau_M = C_m / K_m of the bitumen [s]
+    double min_time = 0.0;           ///< relaxation_times x tau_M [s]
+    double consolidation_time = 0.0; ///< simulated [s]
+    double platen_mass = 0.0;        ///< [kg] (bottom platen; 0 with the servo)
     std::size_t shrunk_pebbles = 0;
     double largest_shrink = 0.0; ///< fraction of the radius
     std::size_t burgers_references = 0;
     BoxStress wall_stress;
-    double max_wall_stress = 0.0;
+    double max_wall_stress = 0.0;       ///< overshoot: peak 200-step mean of the loading phase
+    double max_wall_stress_later = 0.0; ///< peak 200-step mean after it (rearrangements)
     StressTensor contact_stress_tensor;
     BoxGeometry box;
     std::array<std::size_t, rule::count> contacts_by_rule{}; ///< touching (overlap > 0)
@@ -105,7 +144,8 @@ template <class F>
 void for_each_rule_index(F&& f) {
     [&]<std::size_t... R>(std::index_sequence<R...>) {
         (f(std::integral_constant<std::size_t, R>{}), ...);
-    }(std::make_index_sequence<rule::count>{});
+    }
+    (std::make_index_sequence<rule::count>{});
 }
 
 inline std::array<double, rule::count> rule_stiffness(const LawParameters& laws) {
@@ -145,7 +185,8 @@ inline std::pair<std::size_t, double> clean_overlaps(OilSandSample& s) {
         const Vec2 x = a.pebble_position[p];
         const double edge =
             std::min({x.x - s.lower.x, x.y - s.lower.y, s.upper.x - x.x, s.upper.y - x.y});
-        require(edge > 0.0, viscodem::detail::concat("pebble ", p, " has its centre outside the box"));
+        require(edge > 0.0,
+                viscodem::detail::concat("pebble ", p, " has its centre outside the box"));
         a.pebble_radius[p] = std::min(a.pebble_radius[p], edge * (1.0 - 1e-9));
     }
     std::size_t n = 0;
@@ -156,41 +197,6 @@ inline std::pair<std::size_t, double> clean_overlaps(OilSandSample& s) {
             worst = std::max(worst, 1.0 - a.pebble_radius[p] / r0[p]);
         }
     return {n, worst};
-}
-
-/// Per body sqrt(m / K_t) and sqrt(I / K_r) as the engine computes them; bodies without
-/// contacts count one contact of the stiffest rule.
-template <class Sim>
-std::vector<double> body_critical_steps(const Sim& sim, const std::array<double, rule::count>& k) {
-    const Assembly& a = sim.assembly();
-    const std::size_t nb = a.body_count();
-    std::vector<double> kt(nb, 0.0), kr(nb, 0.0);
-    sim.for_each_contact([&](const ContactView& c) {
-        const double kk = k[c.rule];
-        const auto add = [&](std::uint32_t p) {
-            const auto b = a.pebble_body[p];
-            const Vec2 arm = c.point - (a.pebble_position[p] - a.pebble_offset[p]);
-            kt[b] += kk;
-            kr[b] += kk * squared_norm(arm);
-        };
-        add(c.i);
-        if (!c.is_wall) add(c.j);
-    });
-    const double k_max = *std::max_element(k.begin(), k.end());
-    std::vector<double> dt(nb, std::numeric_limits<double>::infinity());
-    for (std::size_t b = 0; b < nb; ++b) {
-        if (kt[b] == 0.0) {
-            double arm = 0.0;
-            for (auto p = a.body_first_pebble[b]; p < a.body_first_pebble[b] + a.body_pebble_count[b];
-                 ++p)
-                arm = std::max(arm, norm(a.pebble_local[p]) + a.pebble_radius[p]);
-            kt[b] = k_max;
-            kr[b] = k_max * arm * arm;
-        }
-        dt[b] = std::sqrt(a.body_mass[b] / kt[b]);
-        if (kr[b] > 0.0) dt[b] = std::min(dt[b], std::sqrt(a.body_inertia[b] / kr[b]));
-    }
-    return dt;
 }
 
 /// Every engaged-able Burgers contact takes its present overlap as its stress-free reference.
@@ -230,10 +236,91 @@ std::array<std::size_t, rule::count> contacts_by_rule(const Sim& sim) {
     return n;
 }
 
+namespace internal {
+inline void multiply_masses(Assembly& a, double f) {
+    for (std::size_t b = 0; b < a.body_count(); ++b) {
+        a.body_mass[b] *= f;
+        a.body_inertia[b] *= f;
+        a.body_inv_mass[b] = 1.0 / a.body_mass[b];
+        a.body_inv_inertia[b] = 1.0 / a.body_inertia[b];
+    }
+}
+
+/// Runs the consolidation stage of `sim` (any boundary control) and fills `out`.
+template <class Sim>
+void run_consolidation(Sim& sim, const ConsolidationOptions& o, ConsolidationResult& out) {
+    out.burgers_references = set_burgers_references(sim);
+    out.dt_over_dt_crit = out.time_step / sim.critical_time_step();
+    // Settled: every wall within tolerance of the target and the kinetic energy the bodies
+    // would have with their true masses (KE / f) below kinetic_ratio x the stored energy, for
+    // hold_steps steps, and the bitumen had min_time to relax. With true masses: the bitumen
+    // matrix creeps at a steady rate under the load (a Maxwell fluid), and the scaled kinetic
+    // energy of that creep, f times the true one, says nothing about inertia.
+    const double t_end = sim.time() + out.min_time;
+    const double tol = o.tolerance * o.target_stress;
+    const auto settled = [&](const Sim& s) {
+        const auto& as = s.assembly();
+        const BoxStress w = wall_stresses(as.walls, as.thickness);
+        for (double v : {w.bottom, w.right, w.top, w.left})
+            if (!(std::fabs(v - o.target_stress) <= tol)) return false;
+        return as.kinetic_energy() / out.mass_scaling_max <= o.kinetic_ratio * s.stored_energy();
+    };
+    std::size_t held = 0;
+    auto done = [&](const Sim& s) {
+        held = settled(s) ? held + 1 : 0;
+        return held >= o.hold_steps && s.time() >= t_end;
+    };
+    // The overshoot is judged on 200-step means of each wall's stress: single-step spikes are
+    // pebbles rattling against the stiff wall contacts, not the platens overshooting. It is the
+    // platens' step response: the peak until one ramp time after the target is reached; later
+    // peaks are rearrangements of the creeping sample under a held stress, reported apart.
+    double peak = 0.0, later_peak = 0.0;
+    std::array<double, 4> window_sum{};
+    std::size_t window_steps = 0;
+    constexpr std::size_t window = 200;
+    const double limit = o.blow_up_factor * o.target_stress;
+    auto guard = [&](const Sim& s) {
+        const BoxStress w = wall_stresses(s.assembly().walls, s.assembly().thickness);
+        const std::array<double, 4> now{w.bottom, w.right, w.top, w.left};
+        for (std::size_t k = 0; k < 4; ++k) window_sum[k] += now[k];
+        if (++window_steps == window) {
+            double& p_now = s.time() <= 2.0 * out.maxwell_time ? peak : later_peak;
+            for (double sum : window_sum) p_now = std::max(p_now, sum / double(window));
+            window_sum = {};
+            window_steps = 0;
+        }
+        for (double v : now) {
+            if (!std::isfinite(v) || v > limit)
+                throw instability_error(viscodem::detail::concat(
+                    "consolidation blew up at step ", s.step_count(), " (t = ", s.time(),
+                    " s): a wall stress is ", v, " Pa, above ", o.blow_up_factor, " x the target ",
+                    o.target_stress, " Pa; dt/dt_crit = ", out.dt_over_dt_crit,
+                    ". Lower safety_factor or max_velocity_m_per_s."));
+        }
+    };
+    if (!o.history_csv.empty()) {
+        BoxHistory history(o.history_csv, o.history_every);
+        out.steps = sim.run_until(done, o.max_steps, guard, history);
+    } else {
+        out.steps = sim.run_until(done, o.max_steps, guard);
+    }
+    out.converged = held >= o.hold_steps && sim.time() >= t_end;
+    out.consolidation_time = out.steps * out.time_step;
+    out.max_wall_stress = peak;
+    out.max_wall_stress_later = later_peak;
+    const Assembly& fin = sim.assembly();
+    out.wall_stress = wall_stresses(fin.walls, fin.thickness);
+    out.box = box_geometry(fin.walls);
+    out.contact_stress_tensor = contact_stress(sim, out.box.area());
+    out.contacts_by_rule = contacts_by_rule(sim);
+}
+} // namespace internal
+
 /// Consolidates `sample` (see the header comment); throws instability_error on a blow-up.
-inline ConsolidationResult consolidate(OilSandSample sample, const OilSandParameters& p,
+inline ConsolidationResult consolidate(OilSandSample sample, const OilSandParameters& given,
                                        const BitumenCalibration& cal,
                                        const ConsolidationOptions& o) {
+    const OilSandParameters p = resolved(given, cal);
     o.validate();
     const auto t0 = std::chrono::steady_clock::now();
     ConsolidationResult out;
@@ -243,11 +330,12 @@ inline ConsolidationResult consolidate(OilSandSample sample, const OilSandParame
     a.add_box_walls(sample.lower, sample.upper);
 
     // Probe: the contacts and bridges as built, with a provisional bridge volume.
-    const double water = sample.water_volume > 0.0 ? sample.water_volume : 1e-30;
+    const double water =
+        sample.water_volume > 0.0 ? sample.water_volume * p.bridge_depth / p.thickness : 1e-30;
     LawParameters laws =
         law_parameters(p, cal, water / double(std::max<std::size_t>(1, sample.candidate_bridges)));
     const Settings probe_settings{.time_step = 1e-300, .max_initial_overlap = 0.2, .log = nullptr};
-    std::vector<double> dt_body;
+    double dt_crit = 0.0;
     {
         Simulation<OilSandLaws> probe(a, laws, probe_settings);
         out.bridges = capillary::count_bridges<rule::water_water>(probe) +
@@ -259,98 +347,96 @@ inline ConsolidationResult consolidate(OilSandSample sample, const OilSandParame
     {
         // The engine's critical step counts every contact within reach, bridges included.
         const Simulation<OilSandLaws> probe(a, laws, probe_settings);
-        dt_body = internal::body_critical_steps(probe, internal::rule_stiffness(laws));
+        dt_crit = probe.critical_time_step();
     }
 
-    // Density scaling.
-    const std::vector<double> true_mass = a.body_mass, true_inertia = a.body_inertia;
-    std::vector<double> sorted = dt_body;
-    std::sort(sorted.begin(), sorted.end());
-    double dt_ref = sorted.front();
+    // Uniform density scaling: n_tau Maxwell times in relaxation_steps steps.
+    const BurgersElement& e = cal.contacts.bitumen_quartz.normal;
+    out.maxwell_time = e.maxwell_viscosity / e.maxwell_stiffness;
+    out.min_time = o.relaxation_times * out.maxwell_time;
+    const double dt_true = o.safety_factor * dt_crit;
     if (o.mass_scaling) {
-        dt_ref = sorted[std::min(sorted.size() - 1,
-                                 std::size_t(o.mass_scaling_quantile * double(sorted.size())))];
-        double total = 0.0, scaled = 0.0;
-        for (std::size_t b = 0; b < a.body_count(); ++b) {
-            total += a.body_mass[b];
-            if (dt_body[b] < dt_ref) {
-                const double f = (dt_ref / dt_body[b]) * (dt_ref / dt_body[b]);
-                a.body_mass[b] *= f;
-                a.body_inertia[b] *= f;
-                a.body_inv_mass[b] = 1.0 / a.body_mass[b];
-                a.body_inv_inertia[b] = 1.0 / a.body_inertia[b];
-                out.mass_scaling_max = std::max(out.mass_scaling_max, f);
-                ++out.scaled_bodies;
-            }
-            scaled += a.body_mass[b];
-        }
-        out.mass_scaling_total = scaled / total;
+        const double want = out.min_time / double(o.relaxation_steps);
+        out.mass_scaling_max =
+            std::clamp((want / dt_true) * (want / dt_true), 1.0, o.max_mass_scaling);
     }
-    out.time_step = o.safety_factor * dt_ref;
+    const std::vector<double> true_mass = a.body_mass, true_inertia = a.body_inertia;
+    internal::multiply_masses(a, out.mass_scaling_max);
+    out.time_step = dt_true * std::sqrt(out.mass_scaling_max);
 
-    // The wall dashpot of a contact with a body of the median mass, for the servo gain.
-    std::vector<double> masses = a.body_mass;
-    std::nth_element(masses.begin(), masses.begin() + masses.size() / 2, masses.end());
-    const double m_med = masses[masses.size() / 2];
-    const double dashpot = 2.0 * p.wall_damping_ratio * std::sqrt(m_med * p.wall_stiffness());
-
-    ConsolidationSim sim(std::move(a), laws,
-                         {.time_step = out.time_step, .max_initial_overlap = 0.2, .log = nullptr},
-                         {},
-                         Servo({.target_stress = o.target_stress,
-                                .gain_factor = o.gain_factor,
-                                .max_velocity = o.max_velocity,
-                                .wall_contact_dashpot = dashpot}),
-                         LocalDamping{o.local_damping});
-    out.burgers_references = internal::set_burgers_references(sim);
-    out.dt_over_dt_crit = out.time_step / sim.critical_time_step();
-
-    ConsolidationStop stop({.target_stress = o.target_stress,
-                            .tolerance = o.tolerance,
-                            .kinetic_ratio = o.kinetic_ratio,
-                            .hold_steps = o.hold_steps});
-    double peak = 0.0;
-    const double limit = o.blow_up_factor * o.target_stress;
-    auto guard = [&](const ConsolidationSim& s) {
-        const BoxStress w = wall_stresses(s.assembly().walls, s.assembly().thickness);
-        for (double v : {w.bottom, w.right, w.top, w.left}) {
-            peak = std::max(peak, v);
-            if (!std::isfinite(v) || v > limit)
-                throw instability_error(viscodem::detail::concat(
-                    "consolidation blew up at step ", s.step_count(), " (t = ", s.time(),
-                    " s): a wall stress is ", v, " Pa, above ", o.blow_up_factor,
-                    " x the target ", o.target_stress, " Pa; dt/dt_crit = ", out.dt_over_dt_crit,
-                    ". Lower safety_factor or max_velocity_m_per_s."));
+    const Settings settings{.time_step = out.time_step, .max_initial_overlap = 0.2, .log = nullptr};
+    // The wall velocity cap keeps its impact stress (~ v sqrt(k m)) under density scaling.
+    const double cap = o.max_velocity / std::sqrt(out.mass_scaling_max);
+    (void)cap;
+    const auto finish = [&](auto& sim) {
+        internal::run_consolidation(sim, o, out);
+        // True masses back; the test stage's step from them.
+        Assembly& as = sim.assembly();
+        for (std::size_t b = 0; b < as.body_count(); ++b) {
+            as.body_mass[b] = true_mass[b];
+            as.body_inertia[b] = true_inertia[b];
+            as.body_inv_mass[b] = 1.0 / true_mass[b];
+            as.body_inv_inertia[b] = 1.0 / true_inertia[b];
         }
+        for (auto& w : as.walls) w.velocity = {};
+        out.test_time_step = o.safety_factor * sim.critical_time_step();
+        out.state = capture(sim);
+        out.state.settings.time_step = out.test_time_step;
+        // Bitumen discs squeezed past 0.2 r are the bitumen's deformation: let the next stage
+        // take the sample as it is.
+        double worst = 0.0;
+        sim.for_each_contact([&](const ContactView& c) {
+            const double r = c.is_wall ? as.pebble_radius[c.i]
+                                       : std::min(as.pebble_radius[c.i], as.pebble_radius[c.j]);
+            worst = std::max(worst, c.overlap / r);
+        });
+        out.state.settings.max_initial_overlap =
+            std::max(out.state.settings.max_initial_overlap, 1.01 * worst);
     };
-    if (!o.history_csv.empty()) {
-        BoxHistory history(o.history_csv, o.history_every);
-        out.steps = sim.run_until(stop, o.max_steps, guard, history);
+    if (o.control == WallControl::platens) {
+        // The automatic platen mass is sized for a full row of median pebbles along the longer
+        // side: the wall meets them all at once in the first steps (they touch the box edge).
+        std::vector<double> radii = a.pebble_radius;
+        std::nth_element(radii.begin(), radii.begin() + radii.size() / 2, radii.end());
+        const double row =
+            std::ceil(std::max(sample.upper.x - sample.lower.x, sample.upper.y - sample.lower.y) /
+                      (2.0 * radii[radii.size() / 2]));
+        const double m_max = *std::max_element(a.body_mass.begin(), a.body_mass.end());
+        const double dashpot_max =
+            2.0 * p.wall_damping_ratio * std::sqrt(m_max * p.wall_stiffness());
+        ConsolidationSim sim(
+            std::move(a), laws, settings, {},
+            // The target rises linearly over one Maxwell time: a sudden full load makes the
+            // light platens overshoot it by more than 5 %.
+            StressPlatens(StressPlatens::StressHistory(
+                              [target = o.target_stress, ramp = out.maxwell_time](double t) {
+                                  return target * std::min(1.0, std::max(t, 1e-3 * ramp) / ramp);
+                              }),
+                          {.mass = o.platen_mass,
+                           .damping = o.platen_damping,
+                           .contact_stiffness = p.wall_stiffness(),
+                           .contact_dashpot = dashpot_max,
+                           .min_contacts = std::size_t(4.0 * row),
+                           .max_velocity = o.platen_max_velocity}),
+            LocalDamping{o.local_damping});
+        finish(sim);
+        out.platen_mass = sim.boundary().mass(0);
     } else {
-        out.steps = sim.run_until(stop, o.max_steps, guard);
+        // The wall dashpot of a contact with a body of the median mass, for the servo gain.
+        std::vector<double> masses = a.body_mass;
+        std::nth_element(masses.begin(), masses.begin() + masses.size() / 2, masses.end());
+        const double m_med = masses[masses.size() / 2];
+        const double dashpot = 2.0 * p.wall_damping_ratio * std::sqrt(m_med * p.wall_stiffness());
+        ServoConsolidationSim sim(std::move(a), laws, settings, {},
+                                  Servo({.target_stress = o.target_stress,
+                                         .gain_factor = o.gain_factor,
+                                         .max_velocity = cap,
+                                         .wall_contact_dashpot = dashpot}),
+                                  LocalDamping{o.local_damping});
+        finish(sim);
     }
-    out.converged = out.steps < o.max_steps || stop.settled(sim);
-    out.max_wall_stress = peak;
-    const Assembly& fin = sim.assembly();
-    out.wall_stress = wall_stresses(fin.walls, fin.thickness);
-    out.box = box_geometry(fin.walls);
-    out.contact_stress_tensor = contact_stress(sim, out.box.area());
-    out.contacts_by_rule = contacts_by_rule(sim);
-
-    // True masses back; the test stage's step from them.
-    Assembly& as = sim.assembly();
-    for (std::size_t b = 0; b < as.body_count(); ++b) {
-        as.body_mass[b] = true_mass[b];
-        as.body_inertia[b] = true_inertia[b];
-        as.body_inv_mass[b] = 1.0 / true_mass[b];
-        as.body_inv_inertia[b] = 1.0 / true_inertia[b];
-    }
-    out.test_time_step = o.safety_factor * sim.critical_time_step();
-    out.state = capture(sim);
-    out.state.settings.time_step = out.test_time_step;
     out.laws = laws;
-    out.wall_seconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    out.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return out;
 }
 

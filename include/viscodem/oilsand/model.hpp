@@ -17,6 +17,7 @@
 //   auto cal = oilsand::calibrate_bitumen(p);            // SYNTHETIC DSR data (data/README.md)
 //   auto laws = oilsand::law_parameters(p, cal, bridge_volume);
 //   Simulation<oilsand::OilSandLaws, ...> sim(assembly, laws, settings, ...);
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstddef>
@@ -38,13 +39,12 @@ namespace viscodem::oilsand {
 using WetLinear = Sum<Linear, Capillary<>>;
 using WetBurgers = Sum<Burgers, Capillary<>>;
 
-using OilSandLaws = ByPhase<Rule<phase::quartz, phase::quartz, Linear>,
-                            Rule<phase::water, phase::water, WetLinear>,
-                            Rule<phase::water, phase::quartz, WetLinear>,
-                            Rule<phase::bitumen, phase::bitumen, Burgers>,
-                            Rule<phase::bitumen, phase::quartz, Burgers>,
-                            Rule<phase::bitumen, phase::water, WetBurgers>,
-                            Rule<phase::any, phase::wall, Linear>>;
+using OilSandLaws =
+    ByPhase<Rule<phase::quartz, phase::quartz, Linear>, Rule<phase::water, phase::water, WetLinear>,
+            Rule<phase::water, phase::quartz, WetLinear>,
+            Rule<phase::bitumen, phase::bitumen, Burgers>,
+            Rule<phase::bitumen, phase::quartz, Burgers>,
+            Rule<phase::bitumen, phase::water, WetBurgers>, Rule<phase::any, phase::wall, Linear>>;
 using LawParameters = OilSandLaws::params_type;
 
 /// Rule indices of OilSandLaws (the order of the rules above).
@@ -52,10 +52,13 @@ namespace rule {
 inline constexpr std::size_t quartz_quartz = 0, water_water = 1, water_quartz = 2,
                              bitumen_bitumen = 3, bitumen_quartz = 4, bitumen_water = 5, wall = 6;
 inline constexpr std::size_t count = OilSandLaws::size;
-inline constexpr std::array<const char*, count> names{
-    "quartz-quartz linear",    "water-water linear+bridge",     "water-quartz linear+bridge",
-    "bitumen-bitumen burgers", "bitumen-quartz burgers", "bitumen-water burgers+bridge",
-    "wall linear"};
+inline constexpr std::array<const char*, count> names{"quartz-quartz linear",
+                                                      "water-water linear+bridge",
+                                                      "water-quartz linear+bridge",
+                                                      "bitumen-bitumen burgers",
+                                                      "bitumen-quartz burgers",
+                                                      "bitumen-water burgers+bridge",
+                                                      "wall linear"};
 /// The rules that hold a water bridge.
 inline constexpr std::array<std::size_t, 3> wet{water_water, water_quartz, bitumen_water};
 } // namespace rule
@@ -68,13 +71,16 @@ struct OilSandParameters {
     double temperature_C = 10.0; ///< input; must lie inside the DSR data's range
 
     // Quartz-quartz (linear, PHYSICS.md 8.2).
-    /// k_n [N/m]: ASSUMED. Real quartz E t = 9.5e10 N/m (UNCONFIRMED E = 95 GPa, t = 1 m), scaled
-    /// down 24x so the time step stays workable. Note: at -30 degC the stiffest bitumen Maxwell
-    /// spring (bitumen-quartz normal, about 3.3e9 N/m with the synthetic data) is close to it.
-    double quartz_normal_stiffness = 4e9;
-    double quartz_stiffness_ratio = 1.5; ///< kappa = k_n / k_t [-]: ASSUMED (1.5-2.5)
-    double quartz_friction = 0.5;        ///< mu [-]: ASSUMED
-    double quartz_damping_ratio = 0.1;   ///< normal dashpot beta_n [-]: ASSUMED (0.05-0.2)
+    /// k_n [N/m]: ASSUMED. 0 (the default): quartz_to_bitumen_stiffness times the bitumen-quartz
+    /// normal Maxwell spring at the run's temperature, at most real quartz E t (9.5e10 N/m,
+    /// UNCONFIRMED E = 95 GPa): PHYSICS.md 8.5 advises K_quartz 10-100 x K_bitumen, and a fixed
+    /// value is either far too soft when cold or far too stiff (a tiny time step, a stiffness
+    /// contrast of thousands) when warm with the soft synthetic bitumen.
+    double quartz_normal_stiffness = 0.0;
+    double quartz_to_bitumen_stiffness = 100.0; ///< ASSUMED, see above
+    double quartz_stiffness_ratio = 1.5;        ///< kappa = k_n / k_t [-]: ASSUMED (1.5-2.5)
+    double quartz_friction = 0.5;               ///< mu [-]: ASSUMED
+    double quartz_damping_ratio = 0.1;          ///< normal dashpot beta_n [-]: ASSUMED (0.05-0.2)
     /// Walls: linear, frictionless, k_n [N/m]; 0 takes the quartz k_n (ASSUMED).
     double wall_normal_stiffness = 0.0;
     double wall_damping_ratio = 0.1; ///< ASSUMED, as quartz
@@ -83,11 +89,11 @@ struct OilSandParameters {
     std::string dsr_csv;                  ///< G', G'' isotherms (data/bitumen_dsr.csv: SYNTHETIC)
     double reference_temperature_C = 10.; ///< master-curve reference (an isotherm of the data)
     calibrate::ShiftForm shift = calibrate::ShiftForm::arrhenius; ///< ASSUMED form
-    calibrate::FrequencyWindow window{10.0, 100.0}; ///< fit window [rad/s]: ASSUMED
-    double bitumen_poisson_ratio = 0.35;            ///< ASSUMED
-    double quartz_young_modulus = 95e9;             ///< bitumen-quartz series spring: UNCONFIRMED
-    double quartz_poisson_ratio = 0.08;             ///< UNCONFIRMED
-    double bitumen_friction = 0.3;                  ///< mu_b [-]: ASSUMED
+    calibrate::FrequencyWindow window{10.0, 100.0};               ///< fit window [rad/s]: ASSUMED
+    double bitumen_poisson_ratio = 0.35;                          ///< ASSUMED
+    double quartz_young_modulus = 95e9; ///< bitumen-quartz series spring: UNCONFIRMED
+    double quartz_poisson_ratio = 0.08; ///< UNCONFIRMED
+    double bitumen_friction = 0.3;      ///< mu_b [-]: ASSUMED
     /// Tension while the gap is below bond_gap_ratio R (R: bitumen_disc_radius): ASSUMED 0.1.
     double bond_gap_ratio = 0.1;
     double bitumen_disc_radius = 28e-6; ///< largest bitumen disc [m] (7 px of the micrograph)
@@ -96,6 +102,11 @@ struct OilSandParameters {
     // Water bridges (Willett, PHYSICS.md 7).
     double surface_tension = 0.0728; ///< gamma [N/m] at 20 degC: standard
     double contact_angle_deg = 10.0; ///< theta: ASSUMED (0-20 deg)
+    /// Out-of-plane depth [m] over which a water region's area makes bridges: V_b = water area x
+    /// bridge_depth / bridges. ASSUMED 1e-4 m (one grain layer of the slab). The thickness t
+    /// (1 m) gives V_b^(1/3) ~ 0.5 mm, a rupture distance of many grains: every pebble within
+    /// 0.5 mm of a wet one becomes a candidate contact and a quick sample runs ~100x slower.
+    double bridge_depth = 1e-4;
 
     // Materials.
     double quartz_density = 2650.0;  ///< [kg/m^3]: standard
@@ -108,7 +119,9 @@ struct OilSandParameters {
 
     void validate() const {
         require_finite("temperature_C [degC]", temperature_C);
-        require_positive("quartz normal_stiffness [N/m]", quartz_normal_stiffness);
+        require_non_negative("quartz normal_stiffness [N/m] (0: automatic)",
+                             quartz_normal_stiffness);
+        require_positive("quartz to_bitumen_stiffness ratio", quartz_to_bitumen_stiffness);
         require_positive("quartz stiffness_ratio k_n/k_t", quartz_stiffness_ratio);
         require_non_negative("quartz friction", quartz_friction);
         require_in_range("quartz damping_ratio", quartz_damping_ratio, 0.0, 1.0);
@@ -125,6 +138,7 @@ struct OilSandParameters {
         require_positive("bitumen_disc_radius [m]", bitumen_disc_radius);
         require_positive("water surface_tension [N/m]", surface_tension);
         require_in_range("water contact_angle_deg", contact_angle_deg, 0.0, 90.0);
+        require_positive("water bridge_depth [m]", bridge_depth);
         require_positive("quartz density [kg/m^3]", quartz_density);
         require_positive("bitumen density [kg/m^3]", bitumen_density);
         require_positive("thickness [m]", thickness);
@@ -152,17 +166,28 @@ inline BitumenCalibration calibrate_bitumen(const OilSandParameters& p) {
                                          "' [", c.master.min_temperature_C, ", ",
                                          c.master.max_temperature_C, "] degC"));
     c.fit = calibrate::burgers_at_temperature(c.master, p.temperature_C, p.window);
-    c.contacts = calibrate::contact_parameters(
-        c.fit.shear, {.bitumen_poisson_ratio = p.bitumen_poisson_ratio,
-                      .thickness_m = p.thickness,
-                      .quartz_young_modulus_Pa = p.quartz_young_modulus,
-                      .quartz_poisson_ratio = p.quartz_poisson_ratio});
+    c.contacts = calibrate::contact_parameters(c.fit.shear,
+                                               {.bitumen_poisson_ratio = p.bitumen_poisson_ratio,
+                                                .thickness_m = p.thickness,
+                                                .quartz_young_modulus_Pa = p.quartz_young_modulus,
+                                                .quartz_poisson_ratio = p.quartz_poisson_ratio});
     return c;
 }
 
+/// The parameters with the automatic quartz stiffness (quartz_normal_stiffness = 0) resolved
+/// against the bitumen at this temperature.
+inline OilSandParameters resolved(OilSandParameters p, const BitumenCalibration& c) {
+    if (p.quartz_normal_stiffness == 0.0)
+        p.quartz_normal_stiffness = std::min(p.quartz_to_bitumen_stiffness *
+                                                 c.contacts.bitumen_quartz.normal.maxwell_stiffness,
+                                             p.quartz_young_modulus * p.thickness);
+    return p;
+}
+
 /// The parameter tuple of OilSandLaws; bridge_volume [m^3] per bridge (> 0).
-inline LawParameters law_parameters(const OilSandParameters& p, const BitumenCalibration& c,
+inline LawParameters law_parameters(const OilSandParameters& given, const BitumenCalibration& c,
                                     double bridge_volume) {
+    const OilSandParameters p = resolved(given, c);
     p.validate();
     require_positive("capillary bridge_volume [m^3]", bridge_volume);
     const Linear::Params quartz{.normal_stiffness = p.quartz_normal_stiffness,
@@ -187,8 +212,7 @@ inline LawParameters law_parameters(const OilSandParameters& p, const BitumenCal
     };
     const Burgers::Params bb = burgers(c.contacts.bitumen_bitumen);
     const Burgers::Params bq = burgers(c.contacts.bitumen_quartz);
-    return {quartz, WetLinear::Params{quartz, bridge}, WetLinear::Params{quartz, bridge},
-            bb,     bq,
+    return {quartz, WetLinear::Params{quartz, bridge}, WetLinear::Params{quartz, bridge}, bb, bq,
             // A wet pebble is quartz: bitumen meets it through the bitumen-quartz element.
             WetBurgers::Params{bq, bridge}, wall};
 }

@@ -44,8 +44,8 @@ inline void write_report_json(const std::string& path, const OilSandSample& samp
     f << "{\n";
     kv("data_provenance",
        internal::json_string("SYNTHETIC inputs (data/README.md): micrograph, sieve curve and DSR "
-                           "data are synthetic; parameters marked ASSUMED / UNCONFIRMED in "
-                           "docs/oil-sand-sample.md"));
+                             "data are synthetic; parameters marked ASSUMED / UNCONFIRMED in "
+                             "docs/oil-sand-sample.md"));
     kv("source", internal::json_string(sample.source));
     kv("temperature_C", json_number(p.temperature_C));
     kv("area_fraction_quartz", json_number(a.quartz));
@@ -69,13 +69,13 @@ inline void write_report_json(const std::string& path, const OilSandSample& samp
     kv("bridge_volume_m3", json_number(r.bridge_volume));
     kv("water_volume_m3", json_number(sample.water_volume));
     kv("bond_gap_m", json_number(p.bond_gap_ratio * p.bitumen_disc_radius));
-    kv("wall_stress_Pa", "[" + json_number(r.wall_stress.bottom) + ", " +
-                             json_number(r.wall_stress.right) + ", " +
-                             json_number(r.wall_stress.top) + ", " +
-                             json_number(r.wall_stress.left) + "]");
+    kv("wall_stress_Pa",
+       "[" + json_number(r.wall_stress.bottom) + ", " + json_number(r.wall_stress.right) + ", " +
+           json_number(r.wall_stress.top) + ", " + json_number(r.wall_stress.left) + "]");
     kv("wall_order", "[\"bottom\", \"right\", \"top\", \"left\"]");
     kv("target_stress_Pa", json_number(o.target_stress));
     kv("max_wall_stress_Pa", json_number(r.max_wall_stress));
+    kv("max_wall_stress_after_loading_Pa", json_number(r.max_wall_stress_later));
     kv("mean_stress_from_contacts_Pa", json_number(r.contact_stress_tensor.mean()));
     kv("contact_stress_xx_Pa", json_number(r.contact_stress_tensor.xx));
     kv("contact_stress_yy_Pa", json_number(r.contact_stress_tensor.yy));
@@ -83,12 +83,17 @@ inline void write_report_json(const std::string& path, const OilSandSample& samp
     kv("box_height_m", json_number(r.box.height()));
     kv("converged", r.converged ? "true" : "false");
     kv("steps", std::to_string(r.steps));
+    kv("quartz_normal_stiffness_N_per_m", json_number(resolved(p, cal).quartz_normal_stiffness));
+    kv("wall_normal_stiffness_N_per_m", json_number(resolved(p, cal).wall_stiffness()));
     kv("dt_s", json_number(r.time_step));
     kv("dt_over_dt_crit", json_number(r.dt_over_dt_crit));
     kv("mass_scaling", o.mass_scaling ? "true" : "false");
-    kv("mass_scaling_max_factor", json_number(r.mass_scaling_max));
-    kv("mass_scaling_total_factor", json_number(r.mass_scaling_total));
-    kv("mass_scaled_bodies", std::to_string(r.scaled_bodies));
+    kv("mass_scaling_factor", json_number(r.mass_scaling_max));
+    kv("control", o.control == WallControl::platens ? "\"platens\"" : "\"servo\"");
+    kv("platen_mass_kg", json_number(r.platen_mass));
+    kv("maxwell_time_s", json_number(r.maxwell_time));
+    kv("min_consolidation_time_s", json_number(r.min_time));
+    kv("consolidation_time_s", json_number(r.consolidation_time));
     kv("test_stage_time_step_s", json_number(r.test_time_step));
     kv("shrunk_pebbles", std::to_string(r.shrunk_pebbles));
     kv("largest_shrink_fraction", json_number(r.largest_shrink));

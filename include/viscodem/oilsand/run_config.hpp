@@ -36,8 +36,9 @@ inline RunConfig read_run_config(Config& cfg, const std::filesystem::path& base)
     r.labels_png = path("labels_png");
     r.meta_json = path("meta_json");
     if (r.psd_csv.empty() == r.image_png.empty())
-        throw input_error(detail::concat(cfg.where(), ": give exactly one of 'psd_csv' and "
-                                                      "'image_png' (got ",
+        throw input_error(detail::concat(cfg.where(),
+                                         ": give exactly one of 'psd_csv' and "
+                                         "'image_png' (got ",
                                          r.psd_csv.empty() ? "neither" : "both", ")"));
     r.pixel_size = cfg.get_or("pixel_size_m", 0.0);
     r.quick = cfg.get_or("quick", false);
@@ -73,13 +74,15 @@ inline RunConfig read_run_config(Config& cfg, const std::filesystem::path& base)
     m.bitumen_density = b.get_or("density_kg_per_m3", m.bitumen_density);
     const std::string scheme = b.get_or<std::string>("scheme", "central");
     if (scheme != "central" && scheme != "exact")
-        throw input_error(detail::concat(cfg.where(), ": bitumen.scheme must be \"central\" or "
-                                                      "\"exact\", got \"",
+        throw input_error(detail::concat(cfg.where(),
+                                         ": bitumen.scheme must be \"central\" or "
+                                         "\"exact\", got \"",
                                          scheme, "\""));
     m.burgers_scheme = scheme == "exact" ? BurgersScheme::exact : BurgersScheme::central;
     auto& wa = cfg.table("water");
     m.surface_tension = wa.get_or("surface_tension_N_per_m", m.surface_tension);
     m.contact_angle_deg = wa.get_or("contact_angle_deg", m.contact_angle_deg);
+    m.bridge_depth = wa.get_or("bridge_depth_m", m.bridge_depth);
 
     auto& s = cfg.table("consolidation");
     c.safety_factor = s.get_or("safety_factor", c.safety_factor);
@@ -91,7 +94,13 @@ inline RunConfig read_run_config(Config& cfg, const std::filesystem::path& base)
     c.hold_steps = std::size_t(s.get_or("hold_steps", std::int64_t(c.hold_steps)));
     c.max_steps = std::size_t(s.get_or("max_steps", std::int64_t(c.max_steps)));
     c.mass_scaling = s.get_or("mass_scaling", c.mass_scaling);
-    c.mass_scaling_quantile = s.get_or("mass_scaling_quantile", c.mass_scaling_quantile);
+    c.relaxation_times = s.get_or("relaxation_times", c.relaxation_times);
+    c.relaxation_steps =
+        std::size_t(s.get_or("relaxation_steps", std::int64_t(c.relaxation_steps)));
+    c.max_mass_scaling = s.get_or("max_mass_scaling", c.max_mass_scaling);
+    c.control = parse_wall_control(s.get_or<std::string>("control", "platens"));
+    c.platen_mass = s.get_or("platen_mass_kg", c.platen_mass);
+    c.platen_damping = s.get_or("platen_damping", c.platen_damping);
     c.history_every = std::size_t(s.get_or("history_every", std::int64_t(c.history_every)));
 
     auto& im = cfg.table("micrograph");
@@ -123,8 +132,7 @@ inline RunConfig read_run_config(Config& cfg, const std::filesystem::path& base)
 
 /// The sample the config names.
 inline OilSandSample build_sample(const RunConfig& r) {
-    if (!r.psd_csv.empty())
-        return sample_from_psd(read_sieve_csv(r.psd_csv), r.model, r.psd);
+    if (!r.psd_csv.empty()) return sample_from_psd(read_sieve_csv(r.psd_csv), r.model, r.psd);
     MicrographInfo info;
     if (!r.meta_json.empty()) info = read_micrograph_json(r.meta_json);
     info.image = r.image_png;

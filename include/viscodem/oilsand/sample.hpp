@@ -36,9 +36,9 @@
 namespace viscodem::oilsand {
 
 struct OilSandSample {
-    Assembly assembly;           ///< clumps / quartz discs first, then bitumen discs; no walls
-    Vec2 lower{}, upper{};       ///< the box [m]
-    double water_volume = 0.0;   ///< [m^3]
+    Assembly assembly;         ///< clumps / quartz discs first, then bitumen discs; no walls
+    Vec2 lower{}, upper{};     ///< the box [m]
+    double water_volume = 0.0; ///< [m^3]
     std::size_t candidate_bridges = 0; ///< micrograph: wetted pairs within the bridge gap
     std::vector<WaterRegion> water;    ///< micrograph water regions (for drawing)
     PhaseFractions input_fractions;    ///< of the image, or the PHYSICS.md 9 targets (PSD)
@@ -88,7 +88,7 @@ inline OilSandSample sample_from_image(const MicrographInfo& info, const Microgr
 }
 
 struct PsdSampleOptions {
-    std::size_t grains = 300;  ///< about this many quartz discs
+    std::size_t grains = 300;    ///< about this many quartz discs
     double fines_cut = 0.075e-3; ///< [m] left out (PHYSICS.md 9)
     double quartz_fraction = 0.650, bitumen_fraction = 0.297, water_fraction = 0.045;
     double max_overlap = 0.2; ///< of the smaller radius, bitumen discs
@@ -159,11 +159,11 @@ inline OilSandSample sample_from_psd(const SieveCurve& curve, const OilSandParam
                 const Vec2 c0{s.lower.x + (i + 0.5 + 0.5 * (j & 1)) * sp,
                               s.lower.y + (j + 0.5) * sp * std::sqrt(3.0) / 2.0};
                 if (c0.x >= s.upper.x) break;
-                double r = std::min({c0.x - s.lower.x, c0.y - s.lower.y, s.upper.x - c0.x,
-                                     s.upper.y - c0.y, rb});
+                double r = std::min(
+                    {c0.x - s.lower.x, c0.y - s.lower.y, s.upper.x - c0.x, s.upper.y - c0.y, rb});
                 grid.near(c0, 2.0 * r_max, [&](std::uint32_t o2) {
-                    r = std::min(r, detail::admissible_radius(
-                                        a.pebble_radius[o2], norm(a.pebble_position[o2] - c0), m));
+                    r = std::min(r, detail::admissible_radius(a.pebble_radius[o2],
+                                                              norm(a.pebble_position[o2] - c0), m));
                 });
                 if (r < 0.999 * rb) continue;
                 const auto id = std::uint32_t(a.pebble_count());

@@ -1,0 +1,69 @@
+// The oil-sand sample: micrograph or sieve curve -> assembly -> isotropic consolidation.
+//   oil_sand_sample --config examples/oil_sand_sample/quick.toml --out out/oil_sand_sample
+// Writes report.json, consolidation_history.csv, sample.vds (io/sample_file.hpp), phases.png.
+// All shipped inputs are SYNTHETIC (data/README.md).
+#define VISCODEM_PNG_IMPLEMENTATION
+#include "viscodem/io/png.hpp"
+
+#include <chrono>
+#include <filesystem>
+#include <iostream>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "viscodem/io/config.hpp"
+#include "viscodem/io/sample_file.hpp"
+#include "viscodem/oilsand/consolidate.hpp"
+#include "viscodem/oilsand/report.hpp"
+#include "viscodem/oilsand/run_config.hpp"
+
+using namespace viscodem;
+
+int main(int argc, char** argv) try {
+    CLI::App app{"Build an oil-sand sample and consolidate it to an isotropic stress"};
+    std::string config_path, out_dir;
+    app.add_option("--config", config_path, "TOML config")->required();
+    app.add_option("--out", out_dir, "output folder")->required();
+    CLI11_PARSE(app, argc, argv);
+    const auto t0 = std::chrono::steady_clock::now();
+
+    Config cfg = Config::load(config_path);
+    oilsand::RunConfig rc =
+        oilsand::read_run_config(cfg, std::filesystem::path(config_path).parent_path());
+    std::filesystem::create_directories(out_dir);
+    const std::string dir = out_dir + "/";
+    rc.consolidation.history_csv = dir + "consolidation_history.csv";
+
+    const oilsand::OilSandSample sample = oilsand::build_sample(rc);
+    std::cout << "sample: " << sample.clumps << " clumps, " << sample.discs << " bitumen discs, "
+              << sample.water_pebbles << " water pebbles, " << sample.assembly.pebble_count()
+              << " pebbles (SYNTHETIC input)\n";
+    const oilsand::BitumenCalibration cal = oilsand::calibrate_bitumen(rc.model);
+    const oilsand::ConsolidationResult r =
+        oilsand::consolidate(sample, rc.model, cal, rc.consolidation);
+
+    save_sample(r.state, dir + "sample.vds");
+    Assembly picture = r.state.assembly; // drawn by material: wet pebbles are quartz
+    for (auto& ph : picture.pebble_phase) ph = oilsand::material(ph);
+    const double pixel = rc.pixel_size > 0.0 ? rc.pixel_size : 0.25 * rc.model.bitumen_disc_radius;
+    write_phase_png(picture, dir + "phases.png", pixel, sample.water, sample.lower, sample.upper);
+    const double total =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    oilsand::write_report_json(dir + "report.json", sample, rc.model, cal, rc.consolidation, r,
+                               total);
+    std::cout << (r.converged ? "consolidated" : "NOT converged") << " in " << r.steps << " steps ("
+              << r.consolidation_time << " s, " << r.consolidation_time / r.maxwell_time
+              << " Maxwell times), dt = " << r.time_step << " s (dt/dt_crit " << r.dt_over_dt_crit
+              << ", uniform mass scaling " << r.mass_scaling_max << "x), walls "
+              << r.wall_stress.bottom << " " << r.wall_stress.right << " " << r.wall_stress.top
+              << " " << r.wall_stress.left << " Pa, contacts " << r.contact_stress_tensor.mean()
+              << " Pa, " << total << " s\n";
+    return r.converged ? 0 : 3;
+} catch (const viscodem::instability_error& e) {
+    std::cerr << "oil_sand_sample: unstable: " << e.what() << "\n";
+    return 2;
+} catch (const std::exception& e) {
+    std::cerr << "oil_sand_sample: " << e.what() << "\n";
+    return 1;
+}

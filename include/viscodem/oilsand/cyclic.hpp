@@ -1,0 +1,316 @@
+#pragma once
+// The "test" stage of the oil-sand study: a consolidated sample under a haversine stress on the
+// top platen (the other walls fixed), at one frequency, measured as |E*| and phi.
+//
+//   CyclicCase c = run_cyclic_case(prepared.state, prepared.laws, {.frequency = 10.0, ...});
+//
+// Quasi-static by construction. The masses are scaled up (density scaling, per body as in PFC)
+// as far as the load allows: the sample's lowest natural period, estimated as the quarter-wave
+// period of a column, T_n = 4 sqrt(M' / K_V) (M' the scaled sample mass, K_V the Voigt axial
+// stiffness sum k (l_y n_y)^2 / H^2 over the internal contacts, with the instantaneous stiffness
+// of every law: an upper bound of the stiffness, so a lower bound of T_n), must stay
+// quasi_static_ratio times below the load
+// period. Each body whose own critical step is short is scaled to a common step; the largest
+// common step that keeps T_n in bounds is the time step. Reported
+// checks: T / T_n(s), and the largest net inertial force sum m a of the bodies over the applied
+// force amplitude sigma_0 W t (both walls and the sample balance it when inertia is negligible),
+// both as means over each sampling interval: the history samples are such means (time at the
+// interval's centre), which filters contact-scale ringing far above the load frequency.
+//
+// Energy: the platen work equals the change of stored contact energy and kinetic energy plus the
+// dissipation of all contact laws (no body damping in this stage); both are reported per case,
+// and per cycle the loop work (integral of sigma d epsilon) against the dissipation per volume.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstddef>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "viscodem/boundary/platen.hpp"
+#include "viscodem/io/csv.hpp"
+#include "viscodem/io/sample_file.hpp"
+#include "viscodem/io/vtk.hpp"
+#include "viscodem/measure/dynamic.hpp"
+#include "viscodem/measure/stress.hpp"
+#include "viscodem/oilsand/consolidate.hpp"
+#include "viscodem/oilsand/model.hpp"
+
+namespace viscodem::oilsand {
+
+/// The test stage: the consolidated sample, its top wall a stress-controlled platen with mass
+/// (boundary/platen.hpp), no body damping.
+using CyclicSim = Simulation<OilSandLaws, Leapfrog, StressPlatens, NoDamping>;
+
+struct CyclicOptions {
+    double frequency = 10.0;     ///< f [Hz]
+    double seating_stress = 1e5; ///< sigma between pulses [Pa] (absolute; default: consolidation)
+    double amplitude = 5e4;      ///< sigma_0 [Pa] above seating: ASSUMED
+    std::size_t cycles = 4;      ///< load cycles
+    std::size_t skip_cycles = 1; ///< leading cycles left out of the means
+    std::size_t samples_per_cycle = 200;
+    double quasi_static_ratio = 20.0; ///< load period / lowest natural period
+    double safety_factor = 0.3;       ///< dt / dt_crit
+    /// Multiplier of the automatic scaled mass (see above); 0 or 1: automatic. 0.5 halves it.
+    double mass_scaling = 0.0;
+    /// Platen mass [kg]; 0: a tenth of the scaled sample mass (at least 6 dt^2 K_c).
+    double platen_mass = 0.0;
+    std::string history_csv; ///< time_s,stress_Pa,strain (compression positive); empty: none
+    std::string vtk_dir;     ///< VTK snapshots of the last cycle; empty: none
+    std::string vtk_prefix = "case";
+    std::size_t vtk_snapshots = 8; ///< over the last cycle
+
+    void validate() const {
+        require_positive("frequency_Hz", frequency);
+        require_non_negative("seating_stress_Pa", seating_stress);
+        require_positive("amplitude_stress_Pa", amplitude);
+        require(cycles >= 2, detail::concat("cycles must be >= 2, got ", cycles));
+        require(skip_cycles < cycles,
+                detail::concat("skip_cycles must be < cycles (", cycles, "), got ", skip_cycles));
+        require(samples_per_cycle >= 20,
+                detail::concat("samples_per_cycle must be >= 20, got ", samples_per_cycle));
+        require_positive("quasi_static_ratio", quasi_static_ratio);
+        require(safety_factor > 0.0 && safety_factor <= 1.0,
+                detail::concat("safety_factor must be in (0, 1], got ", safety_factor));
+        require_non_negative("mass_scaling", mass_scaling);
+        require_non_negative("platen_mass_kg", platen_mass);
+    }
+};
+
+/// One loading case, measured.
+struct CyclicCase {
+    double frequency = 0.0;
+    dynamic::Summary summary;                 ///< |E*|, phi per cycle and over cycles skip..N-1
+    std::vector<double> time, stress, strain; ///< the sampled history
+    std::vector<double> dissipated_per_cycle; ///< contact dissipation / volume [J/m^3]
+    double volume = 0.0;                      ///< W H0 t [m^3]
+    double mass_scaling = 1.0;                ///< scaled total mass / true total mass
+    double mass_scaling_max = 1.0;            ///< largest factor of one body
+    double platen_mass = 0.0;                 ///< [kg]
+    double time_step = 0.0, dt_over_dt_crit = 0.0;
+    double natural_period = 0.0; ///< T_n with the scaled masses [s]
+    double load_period_over_natural = 0.0;
+    double inertia_ratio = 0.0;        ///< max |sum m a| / (sigma_0 W t), measured cycles
+    double platen_work = 0.0;          ///< [J]
+    double stored_change = 0.0;        ///< contact stored + kinetic energy change [J]
+    double dissipated = 0.0;           ///< by all contact laws [J]
+    double energy_balance_error = 0.0; ///< |W - (dE + D)| / W
+    std::size_t steps = 0;
+    double wall_seconds = 0.0;
+};
+
+namespace internal {
+/// Voigt axial stiffness of the sample's internal contacts [N/m] and its mass [kg].
+template <class Sim>
+std::pair<double, double> axial_stiffness_and_mass(const Sim& sim, const LawParameters& laws,
+                                                   double height) {
+    const auto k = rule_stiffness(laws);
+    double kv = 0.0;
+    sim.for_each_contact([&](const ContactView& c) {
+        if (c.is_wall || c.overlap < 0.0) return;
+        const double ly = c.branch.y * c.normal.y;
+        kv += k[c.rule] * ly * ly;
+    });
+    double mass = 0.0;
+    for (double m : sim.assembly().body_mass) mass += m;
+    return {kv / (height * height), mass};
+}
+
+inline void scale_masses(Assembly& a, const std::vector<double>& factor) {
+    for (std::size_t b = 0; b < a.body_count(); ++b) {
+        a.body_mass[b] *= factor[b];
+        a.body_inertia[b] *= factor[b];
+        a.body_inv_mass[b] /= factor[b];
+        a.body_inv_inertia[b] /= factor[b];
+    }
+}
+} // namespace internal
+
+/// Runs one frequency on a copy of the prepared (consolidated) state.
+inline CyclicCase run_cyclic_case(const SampleData& prepared, const LawParameters& laws,
+                                  const CyclicOptions& o) {
+    o.validate();
+    const auto clock0 = std::chrono::steady_clock::now();
+    CyclicCase out;
+    out.frequency = o.frequency;
+    const double period = 1.0 / o.frequency;
+    const BoxWalls walls{};
+    const BoxGeometry box0 = box_geometry(prepared.assembly.walls, walls);
+    const double thickness = prepared.assembly.thickness;
+
+    // Density scaling per body (PFC): every body whose own critical step is short gets the mass
+    // that brings it to a common step dt / safety, and dt is the largest for which the scaled
+    // sample's lowest natural period 4 sqrt(M' / K_V) is still quasi_static_ratio x below the
+    // load period, i.e. M' = multiplier x K_V (T / (4 ratio))^2.
+    Settings probe_settings = prepared.settings;
+    probe_settings.log = nullptr;
+    std::vector<double> dt_body;
+    double kv = 0.0, mass = 0.0;
+    {
+        Simulation<OilSandLaws> probe(prepared.assembly, laws, probe_settings);
+        restore(probe, prepared);
+        std::tie(kv, mass) = internal::axial_stiffness_and_mass(probe, laws, box0.height());
+        require(kv > 0.0, "cyclic test: the sample has no internal contacts to carry the load");
+        dt_body = probe.body_critical_time_steps();
+    }
+    const std::vector<double>& m0 = prepared.assembly.body_mass;
+    const auto scaled_mass = [&](double dt) {
+        double total = 0.0;
+        for (std::size_t b = 0; b < m0.size(); ++b) {
+            const double r = dt / (o.safety_factor * dt_body[b]);
+            total += m0[b] * std::max(1.0, r * r);
+        }
+        return total;
+    };
+    double dt_lo = o.safety_factor * *std::min_element(dt_body.begin(), dt_body.end());
+    const double multiplier = o.mass_scaling > 0.0 ? o.mass_scaling : 1.0;
+    const double target = multiplier * kv * std::pow(period / (4.0 * o.quasi_static_ratio), 2);
+    double dt = dt_lo;
+    if (scaled_mass(dt_lo) < target) {
+        double dt_hi = dt_lo;
+        while (scaled_mass(dt_hi) < target) dt_hi *= 2.0;
+        for (int it = 0; it < 60; ++it) {
+            const double mid = std::sqrt(dt_lo * dt_hi);
+            (scaled_mass(mid) < target ? dt_lo : dt_hi) = mid;
+        }
+        dt = dt_lo;
+    }
+    std::vector<double> factor(m0.size(), 1.0);
+    for (std::size_t b = 0; b < m0.size(); ++b) {
+        const double r = dt / (o.safety_factor * dt_body[b]);
+        factor[b] = std::max(1.0, r * r);
+        out.mass_scaling_max = std::max(out.mass_scaling_max, factor[b]);
+    }
+    out.mass_scaling = scaled_mass(dt) / mass;
+    out.natural_period = 4.0 * std::sqrt(scaled_mass(dt) / kv);
+    out.load_period_over_natural = period / out.natural_period;
+    Assembly scaled = prepared.assembly;
+    internal::scale_masses(scaled, factor);
+    // A whole number of steps per sample, at most dt.
+    const double sample_dt = period / double(o.samples_per_cycle);
+    const std::size_t steps_per_sample =
+        std::max<std::size_t>(1, std::size_t(std::ceil(sample_dt / dt)));
+    out.time_step = sample_dt / double(steps_per_sample);
+    double dt_crit;
+    {
+        Simulation<OilSandLaws> probe(scaled, laws, probe_settings);
+        restore(probe, prepared);
+        internal::scale_masses(probe.assembly(), factor);
+        dt_crit = probe.critical_time_step();
+    }
+    out.dt_over_dt_crit = out.time_step / dt_crit;
+
+    Settings settings = prepared.settings;
+    settings.time_step = out.time_step;
+    settings.log = nullptr;
+    const double t0 = prepared.time;
+    // Platen mass: a tenth of the (scaled) sample, and at least what the explicit step needs
+    // on the wall contacts' springs; light enough that its own resonance on the sample is
+    // above the sample's, heavy enough that the wall contacts' dashpots stay stable
+    // (an overdamped light platen needs m_p > c dt / 2).
+    double sample_mass = 0.0;
+    for (double m : scaled.body_mass) sample_mass += m;
+    const double wall_k = std::max(prepared.assembly.walls[walls.top].contact_stiffness,
+                                   internal::rule_stiffness(laws)[rule::wall]);
+    out.platen_mass = o.platen_mass > 0.0 ? o.platen_mass
+                                          : std::max(0.1 * sample_mass,
+                                                     6.0 * out.time_step * out.time_step * wall_k);
+    CyclicSim sim(scaled, laws, settings, {},
+                  haversine_platens({.seating_stress = o.seating_stress,
+                                     .amplitude = o.amplitude,
+                                     .frequency = o.frequency,
+                                     .start_time = t0},
+                                    {.mass = out.platen_mass, .box = walls}),
+                  {});
+    restore(sim, prepared);
+    internal::scale_masses(sim.assembly(), factor);
+
+    const double h0 = box0.height(), width = box0.width();
+    out.volume = width * h0 * thickness;
+    const auto strain_now = [&] {
+        return (h0 - box_geometry(sim.assembly().walls, walls).height()) / h0;
+    };
+    const auto platen_work = [&] {
+        double w = 0.0;
+        for (const auto& wall : sim.assembly().walls) w += wall.work;
+        return w;
+    };
+    const auto energy_now = [&] { return sim.stored_energy() + sim.assembly().kinetic_energy(); };
+    const double w_start = platen_work(), e_start = energy_now();
+    const double d_start = sim.energy_ledger().contact_dissipation;
+
+    std::optional<CsvWriter> history;
+    if (!o.history_csv.empty()) {
+        history.emplace(o.history_csv, std::vector<std::string>{"time_s", "stress_Pa", "strain"});
+        history->comment(detail::concat("oil-sand cyclic test, f = ", o.frequency,
+                                        " Hz; stress and strain compression positive; bitumen "
+                                        "parameters fitted to SYNTHETIC DSR data"));
+    }
+    std::optional<VtkWriter> vtk;
+    std::size_t vtk_every = 0;
+    if (!o.vtk_dir.empty()) {
+        vtk.emplace(o.vtk_dir, o.vtk_prefix, std::size_t(1) << 62);
+        vtk_every = std::max<std::size_t>(1, o.samples_per_cycle /
+                                                 std::max<std::size_t>(1, o.vtk_snapshots));
+    }
+
+    // One sample past the last cycle: samples are interval means stamped at the interval's
+    // centre, so the last cycle's end needs the next interval to be on record.
+    const std::size_t samples = o.cycles * o.samples_per_cycle + 1;
+    const double force_amplitude = o.amplitude * width * thickness;
+    std::vector<double> dissipation_at_sample;
+    // Each sample is the mean over the steps since the previous one (a data logger's
+    // anti-alias filter): contact-scale ringing, far above the load frequency, averages out.
+    double stress_sum = sim.assembly().walls[walls.top].normal_stress(thickness);
+    double strain_sum = strain_now(), force_sum = 0.0;
+    std::size_t summed = 1;
+    const auto record = [&] {
+        const double t = sim.time() - t0 - 0.5 * double(summed - 1) * out.time_step;
+        const double s = stress_sum / double(summed);
+        const double e = strain_sum / double(summed);
+        if (summed > 1 && t >= double(o.skip_cycles) * period) // the measured cycles only
+            out.inertia_ratio = std::max(out.inertia_ratio,
+                                         std::fabs(force_sum / double(summed)) / force_amplitude);
+        stress_sum = strain_sum = force_sum = 0.0;
+        summed = 0;
+        out.time.push_back(t);
+        out.stress.push_back(s);
+        out.strain.push_back(e);
+        dissipation_at_sample.push_back(sim.energy_ledger().contact_dissipation - d_start);
+        if (history) history->row({t, s, e});
+    };
+    record();
+    for (std::size_t k = 1; k <= samples; ++k) {
+        for (std::size_t s = 0; s < steps_per_sample; ++s) {
+            sim.step();
+            double fy = 0.0;
+            for (const Vec2& f : sim.assembly().body_force) fy += f.y;
+            force_sum += fy;
+            stress_sum += sim.assembly().walls[walls.top].normal_stress(thickness);
+            strain_sum += strain_now();
+            ++summed;
+        }
+        out.steps += steps_per_sample;
+        record();
+        if (vtk && k > samples - o.samples_per_cycle && k % vtk_every == 0) vtk->write(sim);
+    }
+
+    out.platen_work = platen_work() - w_start;
+    out.stored_change = energy_now() - e_start;
+    out.dissipated = sim.energy_ledger().contact_dissipation - d_start;
+    out.energy_balance_error = std::fabs(out.platen_work - out.stored_change - out.dissipated) /
+                               std::fabs(out.platen_work);
+    for (std::size_t c = 0; c < o.cycles; ++c)
+        out.dissipated_per_cycle.push_back((dissipation_at_sample[(c + 1) * o.samples_per_cycle] -
+                                            dissipation_at_sample[c * o.samples_per_cycle]) /
+                                           out.volume);
+    out.summary =
+        dynamic::analyse(out.time, out.stress, out.strain,
+                         {.frequency = o.frequency, .start_time = 0.0, .skip = o.skip_cycles});
+    out.wall_seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - clock0).count();
+    return out;
+}
+
+} // namespace viscodem::oilsand

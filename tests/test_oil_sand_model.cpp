@@ -1,0 +1,219 @@
+// The composed oil-sand model: consolidation of the quick micrograph sample to the target at
+// -30 and 10 degC, the rule each phase pair goes to, save -> load into the test-stage type, and
+// the refusal of bad parameters and configs. Inputs are SYNTHETIC (data/README.md).
+#define VISCODEM_PNG_IMPLEMENTATION
+#include "viscodem/io/png.hpp"
+
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <map>
+#include <string>
+
+#include "viscodem/io/config.hpp"
+#include "viscodem/io/sample_file.hpp"
+#include "viscodem/oilsand/consolidate.hpp"
+#include "viscodem/oilsand/model.hpp"
+#include "viscodem/oilsand/run_config.hpp"
+
+using namespace viscodem;
+using namespace viscodem::oilsand;
+using doctest::Contains;
+
+namespace {
+const std::string data = std::string(VISCODEM_SOURCE_DIR) + "/data/";
+
+RunConfig quick_config(double temperature_C) {
+    Config cfg = Config::parse(detail::concat("image_png = 'oil_sand_micrograph.png'\n"
+                                              "meta_json = 'oil_sand_micrograph.json'\n"
+                                              "dsr_csv = 'bitumen_dsr.csv'\n"
+                                              "quick = true\n"
+                                              "temperature_C = ",
+                                              temperature_C, "\n"),
+                               "quick test config");
+    return read_run_config(cfg, data);
+}
+
+struct Prepared {
+    RunConfig rc;
+    OilSandSample sample;
+    BitumenCalibration cal;
+    ConsolidationResult result;
+};
+
+// Consolidated once per temperature and shared by the test cases (each run takes seconds).
+const Prepared& prepare(double temperature_C) {
+    static std::map<double, Prepared> done;
+    auto it = done.find(temperature_C);
+    if (it != done.end()) return it->second;
+    Prepared p{quick_config(temperature_C), {}, {}, {}};
+    p.sample = build_sample(p.rc);
+    p.cal = calibrate_bitumen(p.rc.model);
+    p.result = consolidate(p.sample, p.rc.model, p.cal, p.rc.consolidation);
+    return done.emplace(temperature_C, std::move(p)).first->second;
+}
+
+// Touching pairs (overlap > 0) per rule, counted from the geometry alone with expected_rule:
+// pebbles of different bodies, and pebbles against walls.
+std::array<std::size_t, rule::count> touching_by_geometry(const Assembly& a) {
+    std::array<std::size_t, rule::count> n{};
+    for (std::size_t i = 0; i < a.pebble_count(); ++i) {
+        for (std::size_t j = i + 1; j < a.pebble_count(); ++j) {
+            if (a.pebble_body[i] == a.pebble_body[j]) continue;
+            const double d = norm(a.pebble_position[j] - a.pebble_position[i]);
+            if (a.pebble_radius[i] + a.pebble_radius[j] - d > 0.0)
+                ++n[std::size_t(expected_rule(a.pebble_phase[i], a.pebble_phase[j]))];
+        }
+        for (const Wall& w : a.walls) {
+            const Vec2 x = a.pebble_position[i];
+            if (a.pebble_radius[i] - norm(closest_point_on_segment(w.a, w.b, x) - x) > 0.0)
+                ++n[rule::wall];
+        }
+    }
+    return n;
+}
+} // namespace
+
+TEST_CASE("the quick sample consolidates to the target at -30 and 10 degC") {
+    for (double T : {-30.0, 10.0}) {
+        CAPTURE(T);
+        const Prepared& p = prepare(T);
+        const ConsolidationResult& r = p.result;
+        const double target = p.rc.consolidation.target_stress;
+        MESSAGE("T = ", T, " degC: ", r.steps, " steps, ", r.consolidation_time, " s (",
+                r.consolidation_time / r.maxwell_time, " Maxwell times of ", r.maxwell_time,
+                " s), dt ", r.time_step, " s, uniform mass scaling ", r.mass_scaling_max,
+                ", walls ", r.wall_stress.bottom, " ", r.wall_stress.right, " ", r.wall_stress.top,
+                " ", r.wall_stress.left, " Pa, contacts ", r.contact_stress_tensor.mean(),
+                " Pa, peak ", r.max_wall_stress, " Pa, platen mass ", r.platen_mass, " kg, ",
+                r.wall_seconds, " s wall time");
+        CHECK(r.converged);
+        CHECK(r.consolidation_time >= p.rc.consolidation.relaxation_times * r.maxwell_time);
+        for (double s :
+             {r.wall_stress.bottom, r.wall_stress.right, r.wall_stress.top, r.wall_stress.left})
+            CHECK(std::fabs(s - target) <= 0.005 * target);
+        // Love-Weber average of the contacts against the walls (measure/stress.hpp).
+        CHECK(std::fabs(r.contact_stress_tensor.mean() - r.wall_stress.mean()) <=
+              0.02 * r.wall_stress.mean());
+        CHECK(r.max_wall_stress <= 1.05 * target);
+    }
+}
+
+TEST_CASE("every rule the quick sample produces has contacts, as its geometry says") {
+    // Quartz-quartz (dry) contacts need two quartz pebbles of different grains touching: in the
+    // SYNTHETIC micrograph every grain is coated by bitumen or water, and the quick crop has none
+    // as built (overlaps between grains are also removed by clean_overlaps); consolidation may
+    // squeeze a few together. So: the engine's touching contacts per rule equal an independent
+    // count from the geometry, and every rule but quartz-quartz has some.
+    for (double T : {-30.0, 10.0}) {
+        CAPTURE(T);
+        const ConsolidationResult& r = prepare(T).result;
+        const auto geometric = touching_by_geometry(r.state.assembly);
+        for (std::size_t k = 0; k < rule::count; ++k) {
+            CAPTURE(rule::names[k]);
+            CHECK(r.contacts_by_rule[k] == geometric[k]);
+            if (k != rule::quartz_quartz) CHECK(r.contacts_by_rule[k] > 0);
+        }
+        MESSAGE("T = ", T, " degC: dry quartz-quartz contacts after consolidation: ",
+                r.contacts_by_rule[rule::quartz_quartz]);
+    }
+}
+
+TEST_CASE("each phase pair goes to the rule the model says") {
+    static_assert(OilSandLaws::rule_for(phase::quartz, phase::quartz) == 0);
+    for (PhaseId a : {phase::quartz, phase::bitumen, phase::water, phase::wall})
+        for (PhaseId b : {phase::quartz, phase::bitumen, phase::water, phase::wall}) {
+            if (a == phase::wall && b == phase::wall) continue;
+            CHECK(OilSandLaws::rule_for(a, b) == expected_rule(a, b));
+        }
+    // In a built simulation: every listed pair's phases give its rule, and no bitumen disc is wet.
+    const RunConfig rc = quick_config(10.0);
+    OilSandSample s = build_sample(rc);
+    for (std::size_t p = 0; p < s.assembly.pebble_count(); ++p)
+        if (s.assembly.pebble_phase[p] == phase::water) CHECK(s.assembly.pebble_body[p] < s.clumps);
+    CHECK(s.water_pebbles > 0);
+    const BitumenCalibration cal = calibrate_bitumen(rc.model);
+    s.assembly.add_box_walls(s.lower, s.upper);
+    const Simulation<OilSandLaws> sim(
+        s.assembly, law_parameters(rc.model, cal, 1e-15),
+        {.time_step = 1e-300, .max_initial_overlap = 0.2, .log = nullptr});
+    std::array<std::size_t, rule::count> seen{};
+    sim.for_each_contact([&](const ContactView& c) {
+        const auto& a = sim.assembly();
+        const PhaseId pj = c.is_wall ? a.walls[c.j].phase : a.pebble_phase[c.j];
+        CHECK(int(c.rule) == expected_rule(a.pebble_phase[c.i], pj));
+        ++seen[c.rule];
+    });
+    // As built, no two quartz pebbles of different grains touch in the quick crop (see the next
+    // test case): quartz-quartz is the one rule without contacts.
+    for (std::size_t k = 0; k < rule::count; ++k) {
+        CAPTURE(rule::names[k]);
+        if (k == rule::quartz_quartz)
+            CHECK(seen[k] == 0);
+        else
+            CHECK(seen[k] > 0);
+    }
+}
+
+TEST_CASE("save -> load into the test-stage simulation keeps the state bit for bit") {
+    const Prepared& p = prepare(10.0);
+    const std::string file =
+        (std::filesystem::temp_directory_path() / "viscodem_oil_sand_sample.vds").string();
+    save_sample(p.result.state, file);
+    const SampleData s = load_sample(file);
+    TestStageSim next(s.assembly, p.result.laws, s.settings, {},
+                      Haversine({.seating_stress = 1e5,
+                                 .amplitude = 1e4,
+                                 .frequency = 10.0,
+                                 .start_time = s.time,
+                                 .max_velocity = 0.05}));
+    restore(next, s);
+    const SampleData back = capture(next);
+    const SampleData& orig = p.result.state;
+    REQUIRE(back.assembly.body_count() == orig.assembly.body_count());
+    CHECK(std::memcmp(back.assembly.body_position.data(), orig.assembly.body_position.data(),
+                      sizeof(Vec2) * orig.assembly.body_count()) == 0);
+    CHECK(std::memcmp(back.assembly.body_mass.data(), orig.assembly.body_mass.data(),
+                      sizeof(double) * orig.assembly.body_count()) == 0);
+    CHECK(back.assembly.pebble_phase == orig.assembly.pebble_phase);
+    REQUIRE(back.rules.size() == orig.rules.size());
+    for (std::size_t k = 0; k < orig.rules.size(); ++k) {
+        CAPTURE(rule::names[k]);
+        CHECK(back.rules[k].i == orig.rules[k].i);
+        CHECK(back.rules[k].j == orig.rules[k].j);
+        CHECK(back.rules[k].pair_state == orig.rules[k].pair_state);
+        CHECK(back.rules[k].wall_state == orig.rules[k].wall_state);
+    }
+    CHECK(next.time_step() == p.result.test_time_step);
+    CHECK_NOTHROW(next.run(10));
+    std::filesystem::remove(file);
+}
+
+TEST_CASE("bad parameters and configs are refused with named errors") {
+    OilSandParameters p;
+    p.dsr_csv = data + "bitumen_dsr.csv";
+    p.quartz_normal_stiffness = -1.0;
+    CHECK_THROWS_WITH_AS(p.validate(), Contains("quartz normal_stiffness"), input_error);
+    p.quartz_normal_stiffness = 4e9;
+    p.temperature_C = 120.0;
+    CHECK_THROWS_WITH_AS(calibrate_bitumen(p), Contains("outside the range"), input_error);
+    p.temperature_C = -45.0;
+    CHECK_THROWS_WITH_AS(calibrate_bitumen(p), Contains("temperature_C = -45"), input_error);
+
+    const auto read = [](const std::string& text) {
+        Config cfg = Config::parse(text, "bad.toml");
+        return read_run_config(cfg, data);
+    };
+    CHECK_THROWS_WITH_AS(read("image_png = 'a.png'\npsd_csv = 'b.csv'\ndsr_csv = 'd.csv'\n"),
+                         Contains("exactly one of 'psd_csv' and 'image_png' (got both)"),
+                         input_error);
+    CHECK_THROWS_WITH_AS(read("dsr_csv = 'd.csv'\n"), Contains("(got neither)"), input_error);
+    CHECK_THROWS_WITH_AS(
+        read("psd_csv = 'athabasca_psd.csv'\ndsr_csv = 'bitumen_dsr.csv'\nradius = 3\n"),
+        Contains("unknown key 'radius'"), input_error);
+    CHECK_THROWS_WITH_AS(read("psd_csv = 'athabasca_psd.csv'\ndsr_csv = 'bitumen_dsr.csv'\n"
+                              "[quartz]\nnormal_stiffness_N_per_m = -4e9\n"),
+                         Contains("quartz normal_stiffness"), input_error);
+}
