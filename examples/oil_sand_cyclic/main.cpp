@@ -1,0 +1,124 @@
+// The oil-sand cyclic compression study (the flagship), in two stages:
+//   prepare: sample (micrograph or sieve curve) -> isotropic consolidation, per temperature;
+//   test:    each consolidated sample under a haversine platen stress, per frequency -> |E*|, phi.
+//   oil_sand_cyclic --config examples/oil_sand_cyclic/oil_sand_cyclic.toml --out
+//   out/oil_sand_cyclic
+// Outputs: summary.csv, cycles.csv, history_<T>C_<f>Hz.csv, sample_<T>C.vds, vtk/, report.md
+// (figures: plot.py). All shipped inputs are SYNTHETIC (data/README.md).
+#define VISCODEM_PNG_IMPLEMENTATION
+#include "viscodem/io/png.hpp"
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "report.hpp"
+#include "viscodem/io/config.hpp"
+#include "viscodem/io/sample_file.hpp"
+#include "viscodem/oilsand/consolidate.hpp"
+#include "viscodem/oilsand/cyclic.hpp"
+#include "viscodem/oilsand/run_config.hpp"
+
+using namespace viscodem;
+namespace fs = std::filesystem;
+
+namespace {
+std::string tag(double temperature, double frequency = -1.0) {
+    std::ostringstream s;
+    s << temperature << "C";
+    if (frequency > 0.0) s << "_" << frequency << "Hz";
+    return s.str();
+}
+} // namespace
+
+int main(int argc, char** argv) try {
+    CLI::App app{"Oil-sand cyclic compression: |E*| and phase angle at several temperatures and "
+                 "frequencies"};
+    std::string config_path, out_dir = "out/oil_sand_cyclic", stage = "all";
+    app.add_option("--config", config_path, "TOML config")->required();
+    app.add_option("--out", out_dir, "output folder");
+    app.add_option("--stage", stage, "prepare, test or all")
+        ->check(CLI::IsMember({"prepare", "test", "all"}));
+    CLI11_PARSE(app, argc, argv);
+    const auto clock0 = std::chrono::steady_clock::now();
+
+    Config cfg = Config::load(config_path);
+    flagship::Study study = flagship::read_study(cfg, fs::path(config_path).parent_path());
+    fs::create_directories(out_dir);
+    const std::string dir = out_dir + "/";
+
+    std::vector<flagship::Prepared> prepared;
+    for (double T : study.temperatures) {
+        oilsand::RunConfig rc = study.sample;
+        rc.model.temperature_C = T;
+        const oilsand::BitumenCalibration cal = oilsand::calibrate_bitumen(rc.model);
+        const std::string file = dir + "sample_" + tag(T) + ".vds";
+        flagship::Prepared p{T, cal, {}, {}, 0.0};
+        if (stage != "test") {
+            rc.consolidation.history_csv = dir + "consolidation_" + tag(T) + ".csv";
+            const oilsand::ConsolidationResult r =
+                oilsand::consolidate(oilsand::build_sample(rc), rc.model, cal, rc.consolidation);
+            std::cout << "prepare " << T
+                      << " degC: " << (r.converged ? "consolidated" : "NOT converged") << " in "
+                      << r.steps << " steps, " << r.wall_seconds << " s\n";
+            save_sample(r.state, file);
+            flagship::write_prepared(dir + "prepared_" + tag(T) + ".toml", r);
+            p.consolidation = r;
+        }
+        p.state = load_sample(file);
+        p.bridge_volume = flagship::read_bridge_volume(dir + "prepared_" + tag(T) + ".toml");
+        prepared.push_back(std::move(p));
+    }
+    if (stage == "prepare") return 0;
+
+    std::vector<flagship::CaseRow> rows;
+    for (const flagship::Prepared& p : prepared) {
+        const oilsand::LawParameters laws = oilsand::law_parameters(
+            [&] {
+                auto m = study.sample.model;
+                m.temperature_C = p.temperature;
+                return m;
+            }(),
+            p.calibration, p.bridge_volume);
+        for (double f : study.frequencies) {
+            oilsand::CyclicOptions o = study.cyclic;
+            o.frequency = f;
+            o.history_csv = dir + "history_" + tag(p.temperature, f) + ".csv";
+            if (study.vtk) {
+                o.vtk_dir = dir + "vtk";
+                o.vtk_prefix = tag(p.temperature, f);
+            }
+            const oilsand::CyclicCase c = oilsand::run_cyclic_case(p.state, laws, o);
+            rows.push_back({p.temperature, c});
+            std::printf("test %g degC %g Hz: |E*| = %.4g Pa (lsq %.4g), phi = %.2f deg (lsq %.2f), "
+                        "mass x%.3g (body max %.3g), dt/dt_crit %.2f, T/Tn %.1f, inertia %.2g, "
+                        "energy error %.2g, "
+                        "%zu steps, %.1f s\n",
+                        p.temperature, f, c.summary.peak_modulus_detrended.mean,
+                        c.summary.lsq.modulus, c.summary.peak_phase_deg.mean,
+                        c.summary.lsq.phase_deg, c.mass_scaling, c.mass_scaling_max,
+                        c.dt_over_dt_crit, c.load_period_over_natural, c.inertia_ratio,
+                        c.energy_balance_error, c.steps, c.wall_seconds);
+        }
+    }
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - clock0).count();
+    flagship::write_summary(dir, rows);
+    flagship::write_report(dir + "report.md", study, prepared, rows, seconds);
+    std::cout << "wrote " << dir << "summary.csv and report.md in " << seconds << " s\n";
+    return 0;
+} catch (const viscodem::instability_error& e) {
+    std::cerr << "oil_sand_cyclic: unstable run stopped: " << e.what()
+              << "\n(the files written so far are kept)\n";
+    return 2;
+} catch (const std::exception& e) {
+    std::cerr << "oil_sand_cyclic: " << e.what() << "\n";
+    return 1;
+}

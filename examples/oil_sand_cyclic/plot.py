@@ -1,0 +1,111 @@
+#!/usr/bin/python3
+"""Figures of the oil-sand cyclic study: plot.py OUT_DIR [MEASURED_CSV].
+
+strain_response.png  strain (and applied stress) vs time, per temperature and frequency
+modulus_phase.png    |E*| and phase angle vs frequency, both temperatures (measured overlaid)
+hysteresis.png       stress-strain loops per frequency
+All inputs of the study are SYNTHETIC (data/README.md); the figures say so.
+"""
+import csv
+import glob
+import os
+import re
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+NOTE = "ViscoDEM, SYNTHETIC inputs (data/README.md)"
+
+
+def read(path):
+    with open(path) as f:
+        rows = [r for r in f if not r.startswith("#")]
+    reader = csv.DictReader(rows)
+    return [{k: float(v) for k, v in r.items()} for r in reader]
+
+
+def histories(out):
+    cases = {}
+    for path in glob.glob(os.path.join(out, "history_*C_*Hz.csv")):
+        m = re.search(r"history_(-?[\d.]+)C_([\d.]+)Hz\.csv$", path)
+        if m:
+            cases[(float(m.group(1)), float(m.group(2)))] = read(path)
+    return cases
+
+
+def main():
+    out = sys.argv[1] if len(sys.argv) > 1 else "out/oil_sand_cyclic"
+    measured = sys.argv[2] if len(sys.argv) > 2 else None
+    summary = read(os.path.join(out, "summary.csv"))
+    cases = histories(out)
+    temps = sorted({r["temperature_C"] for r in summary})
+    freqs = sorted({r["frequency_Hz"] for r in summary}, reverse=True)
+
+    fig, axes = plt.subplots(len(temps), 1, figsize=(8, 3.2 * len(temps)), squeeze=False)
+    for ax, t in zip(axes[:, 0], temps):
+        twin = ax.twinx()
+        for f in freqs:
+            h = cases.get((t, f))
+            if not h:
+                continue
+            time = [r["time_s"] for r in h]
+            ax.plot(time, [1e6 * r["strain"] for r in h], label=f"{f:g} Hz")
+            twin.plot(time, [1e-3 * r["stress_Pa"] for r in h], color="0.7", lw=0.6)
+        ax.set_xlabel("time since loading [s]")
+        ax.set_ylabel("strain [microstrain]")
+        twin.set_ylabel("applied stress [kPa] (grey)")
+        ax.set_title(f"{t:g} degC")
+        ax.legend(fontsize=8)
+    fig.suptitle("Strain response to haversine stress (compression positive)\n" + NOTE, fontsize=9)
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "strain_response.png"), dpi=120)
+
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4))
+    for t in temps:
+        rs = sorted((r for r in summary if r["temperature_C"] == t), key=lambda r: r["frequency_Hz"])
+        f = [r["frequency_Hz"] for r in rs]
+        a1.plot(f, [r["dynamic_modulus_Pa"] for r in rs], "o-", label=f"{t:g} degC, peak")
+        a1.plot(f, [r["dynamic_modulus_lsq_Pa"] for r in rs], "s--", label=f"{t:g} degC, lsq")
+        a2.plot(f, [r["phase_angle_deg"] for r in rs], "o-", label=f"{t:g} degC, peak")
+        a2.plot(f, [r["phase_angle_lsq_deg"] for r in rs], "s--", label=f"{t:g} degC, lsq")
+    if measured and os.path.exists(measured):
+        m = read(measured)
+        for t in sorted({r["temperature_C"] for r in m}):
+            rs = sorted((r for r in m if r["temperature_C"] == t), key=lambda r: r["frequency_Hz"])
+            a1.plot([r["frequency_Hz"] for r in rs], [r["dynamic_modulus_Pa"] for r in rs], "k^",
+                    label=f"{t:g} degC, measured")
+            a2.plot([r["frequency_Hz"] for r in rs], [r["phase_angle_deg"] for r in rs], "k^",
+                    label=f"{t:g} degC, measured")
+    a1.set_yscale("log")
+    a1.set_xlabel("frequency [Hz]")
+    a1.set_ylabel("|E*| [Pa]")
+    a2.set_xlabel("frequency [Hz]")
+    a2.set_ylabel("phase angle [deg]")
+    a1.legend(fontsize=7)
+    a2.legend(fontsize=7)
+    fig.suptitle("Dynamic modulus and phase angle\n" + NOTE, fontsize=9)
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "modulus_phase.png"), dpi=120)
+
+    fig, axes = plt.subplots(1, len(freqs), figsize=(3.2 * len(freqs), 3.4), squeeze=False)
+    for ax, f in zip(axes[0], freqs):
+        for t in temps:
+            h = cases.get((t, f))
+            if not h:
+                continue
+            ax.plot([1e6 * r["strain"] for r in h], [1e-3 * r["stress_Pa"] for r in h], lw=0.8,
+                    label=f"{t:g} degC")
+        ax.set_title(f"{f:g} Hz")
+        ax.set_xlabel("strain [microstrain]")
+        ax.set_ylabel("stress [kPa]")
+        ax.legend(fontsize=7)
+    fig.suptitle("Hysteresis loops\n" + NOTE, fontsize=9)
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "hysteresis.png"), dpi=120)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,238 @@
+#pragma once
+// The flagship's config and outputs: what the study is, and how its results are written.
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "viscodem/io/config.hpp"
+#include "viscodem/io/csv.hpp"
+#include "viscodem/io/sample_file.hpp"
+#include "viscodem/oilsand/consolidate.hpp"
+#include "viscodem/oilsand/cyclic.hpp"
+#include "viscodem/oilsand/run_config.hpp"
+
+namespace flagship {
+using namespace viscodem;
+
+struct Study {
+    oilsand::RunConfig sample;     ///< [sample]: oil_sand_sample's keys
+    oilsand::CyclicOptions cyclic; ///< per-case options (frequency set per case)
+    std::vector<double> temperatures{-30.0, 10.0};
+    std::vector<double> frequencies{10.0, 7.0, 5.0, 3.0};
+    bool vtk = true;
+    std::string
+        measured_csv; ///< optional temperature_C,frequency_Hz,dynamic_modulus_Pa,phase_angle_deg
+};
+
+inline Study read_study(Config& cfg, const std::filesystem::path& base) {
+    Study s;
+    s.temperatures = cfg.get_or("temperatures_C", s.temperatures);
+    s.frequencies = cfg.get_or("frequencies_Hz", s.frequencies);
+    require(!s.temperatures.empty(), cfg.where() + ": temperatures_C is empty");
+    require(!s.frequencies.empty(), cfg.where() + ": frequencies_Hz is empty");
+    for (double f : s.frequencies) require_positive("frequencies_Hz entry", f);
+    oilsand::CyclicOptions& c = s.cyclic;
+    c.cycles = std::size_t(cfg.get_or("cycles", std::int64_t(c.cycles)));
+    c.skip_cycles = std::size_t(cfg.get_or("skip_cycles", std::int64_t(c.skip_cycles)));
+    c.samples_per_cycle =
+        std::size_t(cfg.get_or("samples_per_cycle", std::int64_t(c.samples_per_cycle)));
+    c.seating_stress = cfg.get_or("seating_stress_Pa", c.seating_stress);
+    c.amplitude = cfg.get_or("amplitude_stress_Pa", c.amplitude);
+    c.quasi_static_ratio = cfg.get_or("quasi_static_ratio", c.quasi_static_ratio);
+    c.safety_factor = cfg.get_or("safety_factor", c.safety_factor);
+    c.mass_scaling = cfg.get_or("mass_scaling", c.mass_scaling);
+    c.platen_mass = cfg.get_or("platen_mass_kg", c.platen_mass);
+    c.vtk_snapshots = std::size_t(cfg.get_or("vtk_snapshots", std::int64_t(c.vtk_snapshots)));
+    s.vtk = cfg.get_or("vtk", s.vtk);
+    std::string measured = cfg.get_or<std::string>("measured_csv", "");
+    if (!measured.empty()) {
+        const std::filesystem::path q(measured);
+        s.measured_csv = (q.is_absolute() ? q : base / q).lexically_normal().string();
+    }
+    c.frequency = s.frequencies.front();
+    c.validate();
+    s.sample = oilsand::read_run_config(cfg.table("sample"), base);
+    cfg.finish();
+    return s;
+}
+
+struct Prepared {
+    double temperature = 0.0;
+    oilsand::BitumenCalibration calibration;
+    oilsand::ConsolidationResult consolidation; ///< filled when prepared in this run
+    SampleData state;
+    double bridge_volume = 0.0;
+};
+
+/// What the test stage needs of the prepare stage beyond the sample file.
+inline void write_prepared(const std::string& path, const oilsand::ConsolidationResult& r) {
+    std::ofstream out(path);
+    out.precision(17);
+    out << "# prepare stage of oil_sand_cyclic\n"
+        << "bridge_volume_m3 = " << r.bridge_volume << "\n"
+        << "steps = " << r.steps << "\n"
+        << "converged = " << (r.converged ? "true" : "false") << "\n"
+        << "time_step_s = " << r.time_step << "\n"
+        << "dt_over_dt_crit = " << r.dt_over_dt_crit << "\n"
+        << "mass_scaling_max = " << r.mass_scaling_max << "\n"
+        << "wall_stress_Pa = [" << r.wall_stress.bottom << ", " << r.wall_stress.right << ", "
+        << r.wall_stress.top << ", " << r.wall_stress.left << "]\n"
+        << "mean_stress_from_contacts_Pa = " << r.contact_stress_tensor.mean() << "\n"
+        << "wall_seconds = " << r.wall_seconds << "\n";
+}
+
+inline double read_bridge_volume(const std::string& path) {
+    if (!std::filesystem::exists(path))
+        throw input_error("missing '" + path + "': run the prepare stage first (--stage prepare)");
+    Config c = Config::load(path);
+    const double v = c.get<double>("bridge_volume_m3");
+    require_positive(path + ": bridge_volume_m3", v);
+    return v;
+}
+
+struct CaseRow {
+    double temperature = 0.0;
+    oilsand::CyclicCase result;
+};
+
+inline double mean_after(const std::vector<double>& v, std::size_t skip) {
+    double s = 0.0;
+    for (std::size_t k = skip; k < v.size(); ++k) s += v[k];
+    return v.size() > skip ? s / double(v.size() - skip) : 0.0;
+}
+
+inline void write_summary(const std::string& dir, const std::vector<CaseRow>& rows) {
+    CsvWriter summary(dir + "summary.csv",
+                      {"temperature_C", "frequency_Hz", "dynamic_modulus_Pa", "phase_angle_deg",
+                       "dynamic_modulus_lsq_Pa", "phase_angle_lsq_deg", "loop_area_J_per_m3",
+                       "dissipated_energy_J_per_m3", "cycles"});
+    summary.comment("bitumen parameters fitted to SYNTHETIC DSR data (data/README.md); "
+                    "compression positive; peak method on the detrended cycle, lsq = sinusoid "
+                    "with drift over cycles after skip; loop area = integral of stress d(strain) "
+                    "per cycle");
+    CsvWriter checks(dir + "checks.csv",
+                     {"temperature_C", "frequency_Hz", "mass_scaling", "mass_scaling_max",
+                      "platen_mass_kg", "time_step_s", "dt_over_dt_crit",
+                      "load_period_over_natural_period", "inertia_ratio", "platen_work_J",
+                      "stored_plus_dissipated_J", "energy_balance_error", "steps", "wall_s"});
+    for (const CaseRow& r : rows) {
+        const auto& c = r.result;
+        checks.row({r.temperature, c.frequency, c.mass_scaling, c.mass_scaling_max, c.platen_mass,
+                    c.time_step, c.dt_over_dt_crit, c.load_period_over_natural, c.inertia_ratio,
+                    c.platen_work, c.stored_change + c.dissipated, c.energy_balance_error,
+                    double(c.steps), c.wall_seconds});
+    }
+    CsvWriter cycles(dir + "cycles.csv",
+                     {"temperature_C", "frequency_Hz", "cycle", "dynamic_modulus_Pa",
+                      "dynamic_modulus_raw_Pa", "phase_angle_deg", "dynamic_modulus_lsq_Pa",
+                      "phase_angle_lsq_deg", "loop_area_J_per_m3", "loop_area_detrended_J_per_m3",
+                      "dissipated_energy_J_per_m3", "strain_increment", "mean_strain"});
+    for (const CaseRow& r : rows) {
+        const auto& s = r.result.summary;
+        summary.row({r.temperature, r.result.frequency, s.peak_modulus_detrended.mean,
+                     s.peak_phase_deg.mean, s.lsq.modulus, s.lsq.phase_deg, s.work.mean,
+                     mean_after(r.result.dissipated_per_cycle, s.skip), double(s.cycles.size())});
+        for (const auto& c : s.cycles)
+            cycles.row({r.temperature, r.result.frequency, double(c.index),
+                        c.peak.modulus_detrended, c.peak.modulus, c.peak.phase_deg, c.lsq.modulus,
+                        c.lsq.phase_deg, c.work, c.loop_area,
+                        r.result.dissipated_per_cycle[c.index], c.strain_increment, c.mean_strain});
+    }
+}
+
+inline std::string quartz_stiffness_text(const Study& study,
+                                         const std::vector<Prepared>& prepared) {
+    std::ostringstream t;
+    t.precision(3);
+    for (const Prepared& p : prepared) {
+        auto m = study.sample.model;
+        m.temperature_C = p.temperature;
+        t << oilsand::resolved(m, p.calibration).quartz_normal_stiffness << " N/m at "
+          << p.temperature << " degC; ";
+    }
+    return t.str();
+}
+
+inline void write_report(const std::string& path, const Study& study,
+                         const std::vector<Prepared>& prepared, const std::vector<CaseRow>& rows,
+                         double seconds) {
+    std::ofstream o(path);
+    o.precision(4);
+    const auto& m = study.sample.model;
+    o << "# Oil-sand cyclic compression: report\n\n"
+      << "All inputs are **SYNTHETIC** (data/README.md): the bitumen G', G'' data, the "
+         "micrograph and the sieve curve. No measured oil-sand |E*| or phase angle is shipped"
+      << (study.measured_csv.empty() ? "; none was given"
+                                     : "; measured values: " + study.measured_csv)
+      << ".\n\nWall time of this run: " << seconds << " s.\n\n"
+      << "## Parameters and their sources\n\n| parameter | value | source |\n|---|---|---|\n"
+      << "| quartz k_n | " << quartz_stiffness_text(study, prepared)
+      << " | ASSUMED: " << m.quartz_to_bitumen_stiffness
+      << " x the bitumen-quartz Maxwell spring (at most real E t) |\n"
+      << "| quartz k_n/k_t | " << m.quartz_stiffness_ratio << " | ASSUMED |\n"
+      << "| quartz friction | " << m.quartz_friction << " | ASSUMED |\n"
+      << "| quartz damping ratio | " << m.quartz_damping_ratio << " | ASSUMED |\n"
+      << "| wall k_n | as quartz, frictionless | ASSUMED |\n"
+      << "| quartz density | " << m.quartz_density << " kg/m3 | standard |\n"
+      << "| bitumen density | " << m.bitumen_density << " kg/m3 | AGS Rep. 57 |\n"
+      << "| bitumen Burgers G1, eta1, G2, eta2 | per temperature below | fitted to SYNTHETIC DSR "
+         "data (Arrhenius master curve, window "
+      << m.window.lo_rad_s << "-" << m.window.hi_rad_s << " rad/s) |\n"
+      << "| bitumen Poisson ratio | " << m.bitumen_poisson_ratio << " | ASSUMED |\n"
+      << "| bitumen friction, bond gap | " << m.bitumen_friction << ", " << m.bond_gap_ratio
+      << " R | ASSUMED |\n"
+      << "| water surface tension, contact angle | " << m.surface_tension << " N/m, "
+      << m.contact_angle_deg << " deg | standard, ASSUMED |\n"
+      << "| thickness t | " << m.thickness << " m | ASSUMED (PFC2D unit thickness) |\n"
+      << "| consolidation stress | " << study.sample.consolidation.target_stress
+      << " Pa | ASSUMED |\n"
+      << "| seating stress, amplitude | " << study.cyclic.seating_stress << ", "
+      << study.cyclic.amplitude << " Pa | ASSUMED |\n"
+      << "| cycles (skipped) | " << study.cyclic.cycles << " (" << study.cyclic.skip_cycles
+      << ") | config |\n\n";
+    o << "## Bitumen calibration and consolidation per temperature\n\n"
+      << "| T [degC] | G1 [Pa] | eta1 [Pa s] | G2 [Pa] | eta2 [Pa s] | fit max rel. error | bridge "
+         "volume [m3] |\n|---|---|---|---|---|---|---|\n";
+    for (const Prepared& p : prepared) {
+        const auto& f = p.calibration.fit;
+        o << "| " << p.temperature << " | " << f.shear.maxwell_stiffness << " | "
+          << f.shear.maxwell_viscosity << " | " << f.shear.kelvin_stiffness << " | "
+          << f.shear.kelvin_viscosity << " | " << f.max_relative_error << " | " << p.bridge_volume
+          << " |\n";
+    }
+    o << "\n## Cases: quasi-static check, time step, energy\n\n"
+      << "Mass scaling is chosen per case so that the load period is "
+      << study.cyclic.quasi_static_ratio
+      << " x the sample's lowest natural period (quarter-wave estimate with the Voigt stiffness); "
+         "the inertia ratio is the largest net body force sum m a over the force amplitude.\n\n"
+      << "| T [degC] | f [Hz] | mass scaling | platen mass [kg] | dt [s] | dt/dt_crit | T_load/T_n "
+         "| "
+         "inertia ratio | platen work [J] | stored + dissipated [J] | energy error | steps | wall "
+         "[s] |\n"
+         "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+    for (const CaseRow& r : rows) {
+        const auto& c = r.result;
+        o << "| " << r.temperature << " | " << c.frequency << " | " << c.mass_scaling << " | "
+          << c.platen_mass << " | " << c.time_step << " | " << c.dt_over_dt_crit << " | "
+          << c.load_period_over_natural << " | " << c.inertia_ratio << " | " << c.platen_work
+          << " | " << c.stored_change + c.dissipated << " | " << c.energy_balance_error << " | "
+          << c.steps << " | " << c.wall_seconds << " |\n";
+    }
+    o << "\n## Results\n\n| T [degC] | f [Hz] | abs(E*) peak [Pa] | phi peak [deg] | abs(E*) lsq "
+         "[Pa] | "
+         "phi lsq [deg] | loop work [J/m3] | dissipated [J/m3] | strain per cycle |\n"
+         "|---|---|---|---|---|---|---|---|---|\n";
+    for (const CaseRow& r : rows) {
+        const auto& s = r.result.summary;
+        o << "| " << r.temperature << " | " << r.result.frequency << " | "
+          << s.peak_modulus_detrended.mean << " | " << s.peak_phase_deg.mean << " | "
+          << s.lsq.modulus << " | " << s.lsq.phase_deg << " | " << s.work.mean << " | "
+          << mean_after(r.result.dissipated_per_cycle, s.skip) << " | " << s.strain_increment.mean
+          << " |\n";
+    }
+    o << "\nFigures: strain_response.png, modulus_phase.png, hysteresis.png (plot.py).\n";
+}
+
+} // namespace flagship

@@ -1,0 +1,171 @@
+// The flagship's test stage (oilsand/cyclic.hpp) against an analytic answer: bitumen discs on a
+// square lattice between walls are columns of Burgers contacts in series, so under a haversine
+// stress with the side walls fixed the sample's complex modulus is known in closed form. The
+// quick oil-sand study's checks run on the example's output (tests/oil_sand_cyclic.cmake).
+#include <doctest/doctest.h>
+
+#include "approx.hpp"
+
+#include <cmath>
+#include <complex>
+#include <cstdlib>
+#include <numbers>
+#include <string>
+
+#include "viscodem/contact/burgers_closed_form.hpp"
+#include "viscodem/io/csv.hpp"
+#include "viscodem/oilsand/cyclic.hpp"
+
+using namespace viscodem;
+using namespace viscodem::oilsand;
+
+namespace {
+constexpr int nx = 6, ny = 8;
+constexpr double radius = 28e-6, wall_k = 1e8;
+// PHYSICS.md 1.4's verification element (contact level, N/m and N s/m).
+const BurgersElement element{1e6, 5e5, 4e5, 2e4};
+
+LawParameters lattice_laws() {
+    const Linear::Params stiff{.normal_stiffness = wall_k, .normal_damping_ratio = 0.3};
+    const capillary::Params bridge{
+        .bridge_volume = 1e-18, .surface_tension = 0.07, .contact_angle_deg = 10.0};
+    Burgers::Params b;
+    b.normal = element;
+    b.shear = element;
+    b.friction = 0.3;
+    b.tension = true;
+    b.bond_gap = 0.1 * radius;
+    return {stiff,
+            WetLinear::Params{stiff, bridge},
+            WetLinear::Params{stiff, bridge},
+            b,
+            b,
+            WetBurgers::Params{b, bridge},
+            stiff};
+}
+
+// Discs touching along rows and columns (a hair of overlap so every bond forms), walls on the
+// outer discs.
+SampleData lattice_sample(const LawParameters& laws) {
+    Assembly a;
+    const double pitch = 2.0 * radius * (1.0 - 1e-9);
+    for (int j = 0; j < ny; ++j)
+        for (int i = 0; i < nx; ++i)
+            a.add_disc({.center = {radius + i * pitch, radius + j * pitch},
+                        .radius = radius,
+                        .density = 1010.0,
+                        .phase = phase::bitumen});
+    const Vec2 upper{2.0 * radius + (nx - 1) * pitch, 2.0 * radius + (ny - 1) * pitch};
+    a.add_box_walls({0.0, 0.0}, upper);
+    Simulation<OilSandLaws> s(a, laws, {.time_step = 1e-9, .log = nullptr});
+    s.compute_forces(false, 0.0);
+    return capture(s);
+}
+
+// N_y discs per column: N_y - 1 Burgers contacts and two wall contacts in series, N_x columns;
+// E* = sigma / epsilon = N_y / (t ((N_y - 1) / K* + 2 / k_w)).
+std::complex<double> lattice_modulus(double frequency) {
+    const std::complex<double> k =
+        burgers::complex_modulus(element, 2.0 * std::numbers::pi * frequency);
+    return double(ny) / (1.0 * (double(ny - 1) / k + 2.0 / wall_k));
+}
+
+// The first cycles are skipped for at least 0.25 s = 5 Kelvin retardation times C_k / K_k: the
+// least-squares model (drift + harmonic) has no term for the decaying Kelvin transient.
+CyclicCase lattice_case(double frequency, double mass_scaling = 0.0) {
+    const LawParameters laws = lattice_laws();
+    const auto skip = static_cast<std::size_t>(std::ceil(0.25 * frequency));
+    return run_cyclic_case(lattice_sample(laws), laws,
+                           {.frequency = frequency,
+                            .seating_stress = 1e3,
+                            .amplitude = 1e3,
+                            .cycles = skip + 2,
+                            .skip_cycles = skip,
+                            .samples_per_cycle = 200,
+                            .mass_scaling = mass_scaling});
+}
+} // namespace
+
+TEST_CASE("a bitumen lattice gives the analytic viscoelastic modulus of its columns") {
+    for (double f : {5.0, 10.0}) {
+        CAPTURE(f);
+        const CyclicCase c = lattice_case(f);
+        const std::complex<double> e = lattice_modulus(f);
+        CAPTURE(c.mass_scaling);
+        CAPTURE(c.inertia_ratio);
+        CHECK(c.summary.lsq.modulus == rel_approx(std::abs(e)).epsilon(0.01));
+        CHECK(std::fabs(c.summary.lsq.phase_deg - std::arg(e) * 180.0 / std::numbers::pi) < 0.5);
+        CHECK(c.summary.peak_modulus_detrended.mean == rel_approx(std::abs(e)).epsilon(0.02));
+        // Quasi-static by construction, and the energy books close.
+        CHECK(c.load_period_over_natural >= 19.99);
+        CHECK(c.inertia_ratio < 0.05);
+        CHECK(c.energy_balance_error < 0.02);
+    }
+}
+
+TEST_CASE("halving the mass scaling changes |E*| and phi by at most 2 %") {
+    const CyclicCase automatic = lattice_case(5.0);
+    REQUIRE(automatic.mass_scaling > 2.0);
+    const CyclicCase half = lattice_case(5.0, 0.5);
+    CHECK(half.mass_scaling == rel_approx(0.5 * automatic.mass_scaling).epsilon(1e-6));
+    CHECK(half.summary.lsq.modulus == rel_approx(automatic.summary.lsq.modulus).epsilon(0.02));
+    CHECK(half.summary.lsq.phase_deg == rel_approx(automatic.summary.lsq.phase_deg).epsilon(0.02));
+}
+
+TEST_CASE("cyclic options are checked by name") {
+    const LawParameters laws = lattice_laws();
+    const SampleData d = lattice_sample(laws);
+    const auto message = [&](CyclicOptions o) {
+        try {
+            run_cyclic_case(d, laws, o);
+        } catch (const input_error& e) {
+            return std::string(e.what());
+        }
+        return std::string("no error");
+    };
+    CHECK(message({.frequency = -1.0}).find("frequency_Hz must be > 0, got -1") !=
+          std::string::npos);
+    CHECK(message({.frequency = 5.0, .cycles = 1}).find("cycles must be >= 2, got 1") !=
+          std::string::npos);
+    CHECK(message({.frequency = 5.0, .amplitude = 0.0}).find("amplitude_stress_Pa must be > 0") !=
+          std::string::npos);
+}
+
+// Run by tests/oil_sand_cyclic.cmake on the output of `oil_sand_cyclic --config quick.toml`.
+// What the model gives with the SYNTHETIC data, checked as it is: at -30 degC a viscoelastic
+// response (0 < phi < 90, |E*| rising with frequency, peak and least squares agreeing, the loop
+// work equal to the contact dissipation); at 10 degC the very soft synthetic bitumen (G1 ~ 3e5
+// Pa) lets the quartz skeleton carry the load, the response is nearly elastic and its phase
+// angle is within noise of 0: only the temperature trend and the energy books are checked there
+// (docs/oil-sand.md discusses it).
+TEST_CASE("quick oil-sand study: trends and consistency of the measured moduli" * doctest::skip()) {
+    const char* dir = std::getenv("VISCODEM_QUICK_OUT");
+    REQUIRE(dir != nullptr);
+    const CsvTable t = CsvTable::read(std::string(dir) + "/summary.csv");
+    const CsvTable checks = CsvTable::read(std::string(dir) + "/checks.csv");
+    REQUIRE(t.rows() >= 4);
+    REQUIRE(checks.rows() == t.rows());
+    const auto T = t.values("temperature_C"), f = t.values("frequency_Hz");
+    const auto e = t.values("dynamic_modulus_Pa"), phi = t.values("phase_angle_deg");
+    const auto el = t.values("dynamic_modulus_lsq_Pa"), phil = t.values("phase_angle_lsq_deg");
+    const auto loop = t.values("loop_area_J_per_m3"), diss = t.values("dissipated_energy_J_per_m3");
+    const auto balance = checks.values("energy_balance_error");
+    const auto inertia = checks.values("inertia_ratio");
+    for (std::size_t r = 0; r < t.rows(); ++r) {
+        CAPTURE(T[r]);
+        CAPTURE(f[r]);
+        CHECK(balance[r] < 0.02); // platen work = stored + dissipated
+        CHECK(inertia[r] < 0.05); // quasi-static
+        for (std::size_t q = 0; q < t.rows(); ++q)
+            if (f[q] == f[r] && T[q] > T[r]) CHECK(el[q] < el[r]); // softer when warmer
+        if (T[r] > -29.0) continue;
+        CHECK(phil[r] > 0.0);
+        CHECK(phil[r] < 90.0);
+        CHECK(phi[r] > 0.0);
+        CHECK(phi[r] < 90.0);
+        CHECK(e[r] == rel_approx(el[r]).epsilon(0.05));      // peak and least squares agree
+        CHECK(loop[r] == rel_approx(diss[r]).epsilon(0.05)); // loop work = contact dissipation
+        for (std::size_t q = 0; q < t.rows(); ++q)
+            if (T[q] == T[r] && f[q] > f[r]) CHECK(el[q] > el[r]); // stiffer at higher frequency
+    }
+}
