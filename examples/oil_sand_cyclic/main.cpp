@@ -67,7 +67,7 @@ int main(int argc, char** argv) try {
                 oilsand::consolidate(oilsand::build_sample(rc), rc.model, cal, rc.consolidation);
             std::cout << "prepare " << T
                       << " degC: " << (r.converged ? "consolidated" : "NOT converged") << " in "
-                      << r.steps << " steps, " << r.wall_seconds << " s\n";
+                      << r.steps << " steps, " << r.wall_seconds << " s" << std::endl;
             save_sample(r.state, file);
             flagship::write_prepared(dir + "prepared_" + tag(T) + ".toml", r);
             p.consolidation = r;
@@ -106,6 +106,7 @@ int main(int argc, char** argv) try {
                         c.summary.lsq.phase_deg, c.mass_scaling, c.mass_scaling_max,
                         c.dt_over_dt_crit, c.load_period_over_natural, c.inertia_ratio,
                         c.energy_balance_error, c.steps, c.wall_seconds);
+            std::fflush(stdout);
         }
     }
     const double seconds =
