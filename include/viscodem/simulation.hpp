@@ -421,27 +421,7 @@ public:
         }
         wall_forces_ = c.wall_forces;
         rebuild_requested_ = c.rebuild_requested;
-        // The same CSR gather index rebuild() makes, from the restored lists.
-        const std::size_t nb = a_.body_count();
-        gather_start_.assign(nb + 1, 0);
-        for_each_rule([&](auto r) {
-            const auto& L = std::get<decltype(r)::value>(lists_);
-            for (std::size_t k = 0; k < L.i.size(); ++k) {
-                ++gather_start_[a_.pebble_body[L.i[k]] + 1];
-                ++gather_start_[a_.pebble_body[L.j[k]] + 1];
-            }
-        });
-        for (std::size_t b = 0; b < nb; ++b) gather_start_[b + 1] += gather_start_[b];
-        gather_entry_.resize(gather_start_[nb]);
-        std::vector<std::uint32_t> fill(gather_start_.begin(), gather_start_.end() - 1);
-        for_each_rule([&](auto r) {
-            const auto& L = std::get<decltype(r)::value>(lists_);
-            for (std::size_t k = 0; k < L.i.size(); ++k) {
-                const auto slot = static_cast<std::uint32_t>(L.offset + k);
-                gather_entry_[fill[a_.pebble_body[L.i[k]]]++] = slot << 1;
-                gather_entry_[fill[a_.pebble_body[L.j[k]]]++] = (slot << 1) | 1u;
-            }
-        });
+        build_gather_index();
         refresh_effective_masses();
         dt_crit_ = critical_time_step();
     }
@@ -974,6 +954,30 @@ private:
         }
     }
 
+    /// Body -> force slots (CSR), in slot order so the gather streams.
+    void build_gather_index() {
+        const std::size_t nb = a_.body_count();
+        gather_start_.assign(nb + 1, 0);
+        for_each_rule([&](auto r) {
+            const auto& L = std::get<decltype(r)::value>(lists_);
+            for (std::size_t k = 0; k < L.i.size(); ++k) {
+                ++gather_start_[a_.pebble_body[L.i[k]] + 1];
+                ++gather_start_[a_.pebble_body[L.j[k]] + 1];
+            }
+        });
+        for (std::size_t b = 0; b < nb; ++b) gather_start_[b + 1] += gather_start_[b];
+        gather_entry_.resize(gather_start_[nb]);
+        std::vector<std::uint32_t> fill(gather_start_.begin(), gather_start_.end() - 1);
+        for_each_rule([&](auto r) {
+            const auto& L = std::get<decltype(r)::value>(lists_);
+            for (std::size_t k = 0; k < L.i.size(); ++k) {
+                const auto slot = static_cast<std::uint32_t>(L.offset + k);
+                gather_entry_[fill[a_.pebble_body[L.i[k]]]++] = slot << 1;
+                gather_entry_[fill[a_.pebble_body[L.j[k]]]++] = (slot << 1) | 1u;
+            }
+        });
+    }
+
     void rebuild() {
         rebuild_requested_ = false;
         if (a_.domain.any_periodic()) {
@@ -1059,27 +1063,7 @@ private:
         pair_torque_j_.assign(pair_total, 0.0);
         wall_forces_.assign(wall_total, ContactForce{});
 
-        // Body -> force slots (CSR), in slot order so the gather streams.
-        const std::size_t nb = a_.body_count();
-        gather_start_.assign(nb + 1, 0);
-        for_each_rule([&](auto r) {
-            const auto& L = std::get<decltype(r)::value>(lists_);
-            for (std::size_t k = 0; k < L.i.size(); ++k) {
-                ++gather_start_[a_.pebble_body[L.i[k]] + 1];
-                ++gather_start_[a_.pebble_body[L.j[k]] + 1];
-            }
-        });
-        for (std::size_t b = 0; b < nb; ++b) gather_start_[b + 1] += gather_start_[b];
-        gather_entry_.resize(gather_start_[nb]);
-        std::vector<std::uint32_t> fill(gather_start_.begin(), gather_start_.end() - 1);
-        for_each_rule([&](auto r) {
-            const auto& L = std::get<decltype(r)::value>(lists_);
-            for (std::size_t k = 0; k < L.i.size(); ++k) {
-                const auto slot = static_cast<std::uint32_t>(L.offset + k);
-                gather_entry_[fill[a_.pebble_body[L.i[k]]]++] = slot << 1;
-                gather_entry_[fill[a_.pebble_body[L.j[k]]]++] = (slot << 1) | 1u;
-            }
-        });
+        build_gather_index();
 
         refresh_effective_masses();
         reference_ = a_.pebble_position;
