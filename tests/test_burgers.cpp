@@ -27,16 +27,6 @@ double rel(double a, double b) {
     return std::fabs(a - b) / std::fabs(b);
 }
 
-template <class F>
-std::string error_of(F&& f) {
-    try {
-        f();
-    } catch (const input_error& e) {
-        return e.what();
-    }
-    return "no input_error thrown";
-}
-
 ContactKinematics kin(double overlap, double vt, double dt) {
     ContactKinematics k;
     k.overlap = overlap;
@@ -296,8 +286,7 @@ TEST_CASE("a bond carries tension up to its gap, breaks beyond, re-forms only on
     const auto br = Burgers::step(p, s, kin(-gap, 0.0, 1e-3));
     CHECK_FALSE(br.response.state.engaged);
     CHECK(br.response.normal_force == 0.0);
-    CHECK(br.dissipation.released ==
-          rel_approx(Burgers::stored_energy(p, s, kin(-gap, 0.0, 0.0))));
+    CHECK(br.dissipation.released == rel_approx(Burgers::stored_energy(p, s, kin(-gap, 0.0, 0.0))));
     s = br.response.state;
     CHECK_FALSE(Burgers::evaluate(p, s, kin(-0.001, 0.0, 1e-3)).state.engaged);
     CHECK(Burgers::evaluate(p, s, kin(1e-6, 0.0, 1e-3)).state.engaged);

@@ -81,16 +81,6 @@ std::string write_temp(const std::string& name, const std::string& text) {
     return p.string();
 }
 
-// The message of the input_error f throws ("" if none).
-template <class F>
-std::string error_of(F f) {
-    try {
-        f();
-    } catch (const input_error& e) {
-        return e.what();
-    }
-    return "";
-}
 } // namespace
 
 TEST_CASE("noise-free Burgers data: parameters recovered to 1e-4 relative") {

@@ -16,15 +16,6 @@
 using namespace viscodem;
 
 namespace {
-template <class F>
-std::string error_of(F&& f) {
-    try {
-        f();
-    } catch (const input_error& e) {
-        return e.what();
-    }
-    return "no input_error thrown";
-}
 
 Vec2 momentum(const Assembly& a) {
     Vec2 p{};

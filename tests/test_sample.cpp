@@ -34,15 +34,6 @@ std::string temp_path(const std::string& name) {
     return (dir / name).string();
 }
 
-std::string error_of(auto&& f) {
-    try {
-        f();
-    } catch (const input_error& e) {
-        return e.what();
-    }
-    return "(no input_error)";
-}
-
 // Area of the lens of two discs of radii r1, r2 at distance d (closed form).
 double lens_area(double r1, double r2, double d) {
     return r1 * r1 * std::acos((d * d + r1 * r1 - r2 * r2) / (2 * d * r1)) +
