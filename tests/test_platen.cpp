@@ -4,6 +4,7 @@
 #include <doctest/doctest.h>
 
 #include "approx.hpp"
+#include "loose_sample.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -28,28 +29,7 @@ constexpr double sigma0 = 1e5; // [Pa] (PHYSICS.md 9, ASSUMED value)
 constexpr double r_max = 1e-3; // [m]
 constexpr double rho = 2650.0; // quartz [kg/m^3]
 
-struct Lcg {
-    std::uint64_t s;
-    double next() {
-        s = s * 6364136223846793005ull + 1442695040888963407ull;
-        return double(s >> 11) * 0x1.0p-53;
-    }
-};
-
-// nx * ny discs of radius 0.8-1.0 mm on a loose grid inside a box with 0.2 mm gaps (as
-// test_servo.cpp, so the step counts compare).
-Assembly loose_sample(int nx, int ny, std::uint64_t seed) {
-    Assembly a;
-    Lcg rng{seed};
-    const double h = 2.05 * r_max;
-    for (int iy = 0; iy < ny; ++iy)
-        for (int ix = 0; ix < nx; ++ix)
-            a.add_disc({.center = {(ix + 0.5) * h, (iy + 0.5) * h},
-                        .radius = r_max * (0.8 + 0.2 * rng.next()),
-                        .density = rho});
-    a.add_box_walls({-0.2e-3, -0.2e-3}, {nx * h + 0.2e-3, ny * h + 0.2e-3});
-    return a;
-}
+using test_samples::loose_sample;
 
 using Laws =
     ByPhase<Rule<phase::quartz, phase::quartz, Linear>, Rule<phase::any, phase::wall, Linear>>;

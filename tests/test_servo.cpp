@@ -4,6 +4,7 @@
 #include <doctest/doctest.h>
 
 #include "approx.hpp"
+#include "loose_sample.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -29,28 +30,7 @@ constexpr double r_max = 1e-3; // [m]
 constexpr double rho = 2650.0; // quartz [kg/m^3]
 constexpr double dt = 5e-6;    // [s]; about 0.35 of the critical step once packed
 
-// Portable deterministic numbers (std:: distributions differ between standard libraries).
-struct Lcg {
-    std::uint64_t s;
-    double next() {
-        s = s * 6364136223846793005ull + 1442695040888963407ull;
-        return double(s >> 11) * 0x1.0p-53;
-    }
-};
-
-// nx * ny discs of radius 0.8-1.0 mm on a loose grid inside a box with 0.2 mm gaps.
-Assembly loose_sample(int nx, int ny, std::uint64_t seed) {
-    Assembly a;
-    Lcg rng{seed};
-    const double h = 2.05 * r_max;
-    for (int iy = 0; iy < ny; ++iy)
-        for (int ix = 0; ix < nx; ++ix)
-            a.add_disc({.center = {(ix + 0.5) * h, (iy + 0.5) * h},
-                        .radius = r_max * (0.8 + 0.2 * rng.next()),
-                        .density = rho});
-    a.add_box_walls({-0.2e-3, -0.2e-3}, {nx * h + 0.2e-3, ny * h + 0.2e-3});
-    return a;
-}
+using test_samples::loose_sample;
 
 // The normal dashpot of a wall contact for a disc of the mean radius (0.9 mm).
 double wall_dashpot(double beta) {
