@@ -55,6 +55,8 @@ inline RunConfig read_run_config(Config& cfg, const std::filesystem::path& base)
     auto& q = cfg.table("quartz");
     m.quartz_normal_stiffness = q.get_or("normal_stiffness_N_per_m", m.quartz_normal_stiffness);
     m.quartz_stiffness_ratio = q.get_or("stiffness_ratio", m.quartz_stiffness_ratio);
+    m.quartz_to_bitumen_stiffness =
+        q.get_or("to_bitumen_stiffness_ratio", m.quartz_to_bitumen_stiffness);
     m.quartz_friction = q.get_or("friction", m.quartz_friction);
     m.quartz_damping_ratio = q.get_or("damping_ratio", m.quartz_damping_ratio);
     m.quartz_density = q.get_or("density_kg_per_m3", m.quartz_density);
