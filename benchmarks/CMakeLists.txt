@@ -1,9 +1,21 @@
 find_package(benchmark REQUIRED)
 find_package(CLI11 REQUIRED)
 
+# Benchmarks are built for the machine they time (they are never shipped): -march=native lets
+# the compiler use the FMA and vector units a user's own Release build would get with the same
+# flag. OFF gives the generic x86-64 code the rest of the project builds with.
+option(VISCODEM_BENCHMARK_NATIVE "Build the benchmarks with -march=native" ON)
+include(CheckCXXCompilerFlag)
+check_cxx_compiler_flag(-march=native VISCODEM_HAS_MARCH_NATIVE)
+
 add_executable(peer_box peer_box.cpp)
 target_link_libraries(peer_box PRIVATE viscodem::viscodem viscodem_warnings CLI11::CLI11)
 
 add_executable(bench_engine bench_engine.cpp)
 target_link_libraries(bench_engine PRIVATE viscodem::viscodem viscodem_warnings benchmark::benchmark)
 target_compile_definitions(bench_engine PRIVATE VISCODEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+if(VISCODEM_BENCHMARK_NATIVE AND VISCODEM_HAS_MARCH_NATIVE)
+  target_compile_options(peer_box PRIVATE -march=native)
+  target_compile_options(bench_engine PRIVATE -march=native)
+endif()

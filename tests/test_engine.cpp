@@ -254,6 +254,10 @@ TEST_CASE("bad input is refused with a message naming the quantity and the value
     CHECK(error_of([&] {
               Sim s(two_discs(0.001), {ok}, {.time_step = 0.0, .log = nullptr});
           }).find("time_step [s] must be > 0, got 0") != std::string::npos);
+    CHECK(error_of([&] {
+              Sim s(two_discs(0.001), {ok},
+                    {.time_step = 1e-6, .log = nullptr, .mass_rescaling_safety = 1.5});
+          }).find("mass_rescaling_safety must be in [0, 1") != std::string::npos);
     // m = 2650 pi 1e-4 = 0.8325 kg, k = 1e5 N/m; no contact yet: one contact of k at arm r,
     // rotation limits: sqrt(I / (k r^2)) = sqrt(m / (2 k)) = 2.040e-3 s.
     const std::string above =
@@ -309,6 +313,53 @@ struct Refusing {
 };
 } // namespace
 
+TEST_CASE("threaded runs of clumps (slots gathered per body) agree with serial ones") {
+    // Lone discs take the owned-range path of the threaded force loop, clumps the slot-and-gather
+    // path: this covers the second.
+    const auto make = [] {
+        Assembly a;
+        a.domain = Domain::periodic({0.0, 0.0}, {0.125, 0.082});
+        std::mt19937 rng(5);
+        std::uniform_real_distribution<double> u(0.0, 1.0);
+        const double r = 0.6e-3, sx = 0.125 / 70, sy = 0.082 / 70; // overlaps <= 5 %
+        for (int i = 0; i < 70; ++i)
+            for (int j = 0; j < 70; ++j) {
+                const Vec2 c{(i + 0.5) * sx, (j + 0.5) * sy};
+                const PebbleSpec two[] = {{c - Vec2{0.5 * r, 0.0}, r}, {c + Vec2{0.5 * r, 0.0}, r}};
+                const double m = 2650.0 * 2.0 * 3.14159265358979 * r * r;
+                const std::size_t b =
+                    a.add_rigid_body(two, {.mass = m, .centroid = c, .inertia = 0.5 * m * r * r});
+                a.body_velocity[b] = {0.05 * (u(rng) - 0.5), 0.05 * (u(rng) - 0.5)};
+                a.body_angular_velocity[b] = 20.0 * (u(rng) - 0.5);
+            }
+        return a;
+    };
+    const Linear::Params p{.normal_stiffness = 1e5,
+                           .tangential_stiffness = 3e4,
+                           .friction = 0.5,
+                           .normal_damping_rate = 4000.0,
+                           .no_tension = false};
+    const auto final_state = [&](int threads) {
+        Simulation<Linear, VelocityVerlet> sim(
+            make(), {p}, {.time_step = 1e-5, .threads = threads, .log = nullptr});
+        sim.run(300);
+        REQUIRE(sim.active_contacts() > 2000); // enough for the threaded path
+        return std::pair{sim.assembly().body_position, sim.assembly().body_angle};
+    };
+    const auto one = final_state(1), two = final_state(2), two_again = final_state(2);
+    double worst = 0.0, worst_angle = 0.0;
+    bool same_2 = true;
+    for (std::size_t b = 0; b < one.first.size(); ++b) {
+        worst = std::max(worst, norm(one.first[b] - two.first[b]));
+        worst_angle = std::max(worst_angle, std::fabs(one.second[b] - two.second[b]));
+        same_2 =
+            same_2 && two.first[b] == two_again.first[b] && two.second[b] == two_again.second[b];
+    }
+    CHECK(same_2);
+    CHECK(worst < 1e-12);      // [m]
+    CHECK(worst_angle < 1e-9); // [rad]
+}
+
 TEST_CASE("an error thrown by a law inside a threaded force pass reaches the caller") {
     Assembly a;
     for (int i = 0; i < 80; ++i)
@@ -343,4 +394,61 @@ TEST_CASE("contact stress of a rigid clump squeezed between walls equals the wal
     CHECK(wall == rel_approx(1e6 * delta / h).epsilon(1e-12));
     // Love-Weber arms end at mid-overlap, 1.5 r - delta/2 from the centroid, the walls at x.
     CHECK(sxx == rel_approx(wall * (1.5 * r - 0.5 * delta) / x).epsilon(1e-12));
+}
+
+namespace {
+// A light grain resting on soft bitumen, thrown at a heavy grain: its time step was chosen for
+// the soft contact, the grain-grain contact that forms later is 1e4 x stiffer.
+using SoftStiff =
+    ByPhase<Rule<phase::quartz, phase::quartz, Linear>, Rule<phase::bitumen, phase::any, Linear>>;
+Simulation<SoftStiff> light_grain_meets_heavy_one(double rescaling_safety) {
+    const double r = 1e-3;
+    Assembly a;
+    a.add_disc({.center = {0.0, 0.0}, .radius = r, .density = 1000.0, .phase = phase::bitumen});
+    a.add_disc(
+        {.center = {2.0 * r + 1e-6, 0.0}, .radius = r, .density = 1.0, .velocity = {0.1, 0.0}});
+    a.add_disc({.center = {6e-3, 0.0}, .radius = r, .density = 1e6});
+    const Linear::Params stiff{.normal_stiffness = 1e6, .no_tension = false};
+    const Linear::Params soft{.normal_stiffness = 1e2, .no_tension = false};
+    // dt_crit (rotation, sqrt(I / k r^2) = sqrt(m / 2k)): light grain near bitumen 1.25e-4 s,
+    // heavy grain on its own (the stiffest law of its phase) 1.25e-3 s, light near heavy
+    // 1.25e-6 s.
+    return Simulation<SoftStiff>(std::move(a), {stiff, soft},
+                                 {.time_step = 3e-5,
+                                  .skin = 2e-4,
+                                  .log = nullptr,
+                                  .mass_rescaling_safety = rescaling_safety});
+}
+} // namespace
+
+TEST_CASE("a rebuild that finds the time step above critical stops the run, or rescales masses") {
+    {
+        auto sim = light_grain_meets_heavy_one(0.0);
+        std::string e;
+        try {
+            sim.run(2000);
+        } catch (const instability_error& x) {
+            e = x.what();
+        }
+        CHECK(e.find("above critical after the neighbour rebuild") != std::string::npos);
+        CHECK(e.find("dt/dt_crit = 23.9") != std::string::npos); // 3e-5 / 1.2533e-6
+    }
+    {
+        auto sim = light_grain_meets_heavy_one(0.3);
+        const auto& a = sim.assembly();
+        const double m_light = a.body_mass[1], e0 = 0.5 * m_light * 0.01;
+        sim.run(2000); // the heavy grain enters the light one's candidates
+        CHECK(sim.rescaled_bodies() == 1);
+        // (3e-5 / 0.3 / 1.2533e-6)^2 = 6366
+        CHECK(a.body_mass[1] == rel_approx(6366.2 * m_light).epsilon(1e-4));
+        CHECK(a.body_mass[2] == rel_approx(3.14159e-6 * 1e6).epsilon(1e-5)); // untouched
+        CHECK(sim.time_step() / sim.critical_time_step() == rel_approx(0.3).epsilon(1e-9));
+        // Momentum kept, and the kinetic energy this took booked: the total is what it was.
+        CHECK(a.body_mass[1] * a.body_velocity[1].x == rel_approx(m_light * 0.1).epsilon(1e-12));
+        const double total =
+            a.kinetic_energy() + sim.stored_energy() + sim.energy_ledger().mass_rescaling;
+        CHECK(sim.energy_ledger().mass_rescaling ==
+              rel_approx(e0 * (1.0 - 1.0 / 6366.2)).epsilon(1e-4));
+        CHECK(total == rel_approx(e0).epsilon(1e-12));
+    }
 }

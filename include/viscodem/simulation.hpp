@@ -50,6 +50,12 @@ struct Settings {
     double max_initial_overlap = 0.1;
     /// Where each run reports dt/dt_crit; nullptr: silent.
     std::ostream* log = &std::clog;
+    /// Density scaling kept current, as PFC does: > 0: at each neighbour rebuild every body
+    /// whose critical step is below time_step / mass_rescaling_safety is made heavier (mass and
+    /// inertia by one factor) to restore it; its momentum is kept and the kinetic energy this
+    /// removes is booked (EnergyLedger::mass_rescaling). 0: masses stay; a rebuild that finds
+    /// the time step above critical stops the run.
+    double mass_rescaling_safety = 0.0;
 };
 
 /// Work and dissipation totals since construction [J].
@@ -57,6 +63,7 @@ struct EnergyLedger {
     double contact_dissipation = 0.0; ///< dashpots, sliders, viscous elements of all laws
     double damping_dissipation = 0.0; ///< body (local) damping
     double wall_work = 0.0;           ///< work done by the walls on the particles
+    double mass_rescaling = 0.0;      ///< kinetic energy removed by raising masses at rebuilds
 };
 
 /// Per-contact force slot: filled by the evaluate pass, read by the gather pass.
@@ -146,6 +153,8 @@ public:
         require_finite("gravity y [m/s^2]", settings_.gravity.y);
         require_non_negative("skin [m]", settings_.skin);
         require_non_negative("max_initial_overlap", settings_.max_initial_overlap);
+        require_in_range("mass_rescaling_safety", settings_.mass_rescaling_safety, 0.0,
+                         1.0 + 1e-12);
         require(settings_.threads >= 0, "threads must be >= 0");
         require_positive("thickness [m]", a_.thickness);
         if constexpr (requires { damping_.validate(); }) damping_.validate();
@@ -237,11 +246,19 @@ public:
         if (a_.walls.size() != wall_reference_.size()) adopt_new_walls();
         if (refresh_pebbles_and_check_skin()) rebuild();
         double dissipated = 0.0;
-        if (direct_accumulation_) {
-            std::fill(a_.body_force.begin(), a_.body_force.end(), Vec2{});
-            std::fill(a_.body_torque.begin(), a_.body_torque.end(), 0.0);
-        }
         const bool periodic = a_.domain.any_periodic(), single = a_.all_single_pebble_bodies();
+        const bool gathered = !direct_accumulation_ && !single; // see evaluate_pairs
+        if (!gathered) {
+            const std::ptrdiff_t nb = static_cast<std::ptrdiff_t>(a_.body_count());
+            Vec2* force = a_.body_force.data();
+            double* torque = a_.body_torque.data();
+#pragma omp parallel for schedule(static)                                                          \
+    num_threads(threads_) if (threads_ > 1 && std::size_t(nb) > detail::parallel_bodies)
+            for (std::ptrdiff_t b = 0; b < nb; ++b) {
+                force[b] = Vec2{};
+                torque[b] = 0.0;
+            }
+        }
         for_each_rule([&](auto r) {
             constexpr std::size_t R = decltype(r)::value;
             if (periodic && single)
@@ -253,7 +270,7 @@ public:
             else
                 dissipated += evaluate_pairs<R, false, false>(commit, dt);
         });
-        if (!direct_accumulation_) gather();
+        if (gathered) gather();
         for (auto& w : a_.walls) {
             w.force = {};
             w.contact_stiffness = 0.0;
@@ -298,6 +315,10 @@ public:
     }
     std::size_t neighbour_builds() const {
         return builds_;
+    }
+    /// Bodies made heavier at rebuilds so far (Settings::mass_rescaling_safety).
+    std::size_t rescaled_bodies() const {
+        return rescaled_bodies_;
     }
     const EnergyLedger& energy_ledger() const {
         return ledger_;
@@ -672,9 +693,17 @@ private:
         const std::uint8_t* image = L.image.data();
         std::array<Vec2, 9> shift{};
         for (int c = 0; c < 9; ++c) shift[c] = {(c % 3 - 1) * box.x, (c / 3 - 1) * box.y};
-        // One thread: accumulate body loads in the loop itself (no gather pass). Several: each
-        // contact writes only its own slot, and gather() sums the slots per body.
+        // One thread: accumulate body loads in the loop itself (no gather pass). Several, lone
+        // discs: each thread owns the bodies i of its run of pairs (pairs are sorted by i) and
+        // accumulates into them directly; the few pairs whose j lies beyond its bodies leave j's
+        // share in the slot, applied after the loop. Several, clumps: each contact writes only
+        // its own slot, and gather() sums the slots per body.
         const bool direct = direct_accumulation_;
+        const bool owned = Single && !direct;
+        if (owned) {
+            if (foreign_.size() < std::size_t(threads_)) foreign_.resize(std::size_t(threads_));
+            for (auto& f : foreign_) f.clear();
+        }
         Vec2* force = a_.body_force.data();
         double* torque = a_.body_torque.data();
         std::array<double, 256> part_e{};
@@ -688,8 +717,15 @@ private:
 #else
             const int tid = 0, nth = 1;
 #endif
-            const std::size_t begin = n * std::size_t(tid) / std::size_t(nth);
-            const std::size_t end = n * std::size_t(tid + 1) / std::size_t(nth);
+            std::size_t begin = n * std::size_t(tid) / std::size_t(nth);
+            std::size_t end = n * std::size_t(tid + 1) / std::size_t(nth);
+            if (owned) { // runs start at a new i, so that no two threads share an i
+                while (begin > 0 && begin < n && ci[begin] == ci[begin - 1]) ++begin;
+                while (end > 0 && end < n && ci[end] == ci[end - 1]) ++end;
+            }
+            const std::uint32_t owned_end =
+                end < n ? ci[end] : std::numeric_limits<std::uint32_t>::max();
+            std::vector<std::uint32_t>* foreign = owned ? &foreign_[std::size_t(tid)] : nullptr;
             double e = 0.0;
             std::size_t active = 0;
             // An exception may not leave an OpenMP region: keep the first, rethrow after it.
@@ -766,6 +802,16 @@ private:
                         force[bj] -= f;
                         torque[bi] += ti;
                         torque[bj] += tj;
+                    } else if (owned) {
+                        force[bi] += f;
+                        torque[bi] += ti;
+                        if (bj < owned_end) {
+                            force[bj] -= f;
+                            torque[bj] += tj;
+                        } else {
+                            out_torque_j[k] = tj;
+                            foreign->push_back(std::uint32_t(k));
+                        }
                     } else {
                         out_torque_i[k] = ti;
                         out_torque_j[k] = tj;
@@ -781,6 +827,12 @@ private:
             part_n[tid] = active;
         }
         if (error) std::rethrow_exception(error);
+        if (owned)
+            for (const auto& list : foreign_)
+                for (const std::uint32_t k : list) {
+                    force[cj[k]] -= out_force[k];
+                    torque[cj[k]] += out_torque_j[k];
+                }
         double e = 0.0;
         std::size_t active = 0;
         for (int t = 0; t < nt; ++t) {
@@ -1070,7 +1122,48 @@ private:
         wall_reference_.resize(a_.walls.size());
         for (std::size_t w = 0; w < a_.walls.size(); ++w)
             wall_reference_[w] = a_.walls[w].displacement;
+        if (builds_ > 0) {
+            if (settings_.mass_rescaling_safety > 0.0) rescale_masses_for_time_step();
+            refuse_supercritical_after_rebuild();
+        }
         ++builds_;
+    }
+
+    void rescale_masses_for_time_step() {
+        const std::vector<double> dt_body = body_critical_time_steps();
+        const double target = settings_.time_step / settings_.mass_rescaling_safety;
+        bool changed = false;
+        for (std::size_t b = 0; b < a_.body_count(); ++b) {
+            if (a_.is_kinematic(b) || !(dt_body[b] < target)) continue;
+            const double f = (target / dt_body[b]) * (target / dt_body[b]);
+            const double ke = 0.5 * a_.body_mass[b] * squared_norm(a_.body_velocity[b]) +
+                              0.5 * a_.body_inertia[b] * a_.body_angular_velocity[b] *
+                                  a_.body_angular_velocity[b];
+            a_.body_mass[b] *= f;
+            a_.body_inertia[b] *= f;
+            a_.body_inv_mass[b] /= f;
+            a_.body_inv_inertia[b] /= f;
+            a_.body_velocity[b] = (1.0 / f) * a_.body_velocity[b];
+            a_.body_angular_velocity[b] /= f;
+            ledger_.mass_rescaling += ke * (1.0 - 1.0 / f);
+            ++rescaled_bodies_;
+            changed = true;
+        }
+        if (changed) refresh_effective_masses();
+    }
+
+    /// New candidates can be stiffer than those the time step was chosen for (a grain meeting
+    /// a grain after the bitumen between them flowed away, on a mass scaled for the bitumen):
+    /// such a run would blow up within a few hundred steps, or, worse, ring without blowing up.
+    void refuse_supercritical_after_rebuild() {
+        dt_crit_ = critical_time_step();
+        if (settings_.time_step > dt_crit_)
+            throw instability_error(detail::concat(
+                "time step above critical after the neighbour rebuild at step ", step_,
+                " (t = ", time_, " s): dt = ", settings_.time_step, " s, dt_crit = ", dt_crit_,
+                " s (dt/dt_crit = ", settings_.time_step / dt_crit_,
+                "); new contacts are stiffer or bodies lighter than at the start: reduce the time "
+                "step or scale the masses for the contacts that form"));
     }
 
     void check_phase_coverage() {
@@ -1179,6 +1272,7 @@ private:
     std::array<double, phase::max_phases> phase_stiffness_{};
     std::vector<Vec2> pair_force_;                      ///< per pair slot, force on pebble i
     std::vector<double> pair_torque_i_, pair_torque_j_; ///< per pair slot, filled when gathering
+    std::vector<std::vector<std::uint32_t>> foreign_; ///< per thread: pairs whose j it does not own
     std::vector<ContactForce> wall_forces_;
     std::vector<std::uint32_t> gather_start_, gather_entry_;
     std::vector<PebblePair> pairs_;
@@ -1189,6 +1283,7 @@ private:
     EnergyLedger ledger_;
     double skin_ = 0.0;
     double dt_crit_ = 0.0;
+    std::size_t rescaled_bodies_ = 0;
     double time_ = 0.0;
     std::size_t step_ = 0;
     std::size_t builds_ = 0;
