@@ -99,13 +99,14 @@ int main(int argc, char** argv) try {
             rows.push_back({p.temperature, c});
             std::printf("test %g degC %g Hz: |E*| = %.4g Pa (lsq %.4g), phi = %.2f deg (lsq %.2f), "
                         "mass x%.3g (body max %.3g), dt/dt_crit %.2f, T/Tn %.1f, inertia %.2g, "
-                        "energy error %.2g, "
+                        "energy error %.2g, %zu bodies rescaled (mass x%.3g at the end), "
                         "%zu steps, %.1f s\n",
                         p.temperature, f, c.summary.peak_modulus_detrended.mean,
                         c.summary.lsq.modulus, c.summary.peak_phase_deg.mean,
                         c.summary.lsq.phase_deg, c.mass_scaling, c.mass_scaling_max,
                         c.dt_over_dt_crit, c.load_period_over_natural, c.inertia_ratio,
-                        c.energy_balance_error, c.steps, c.wall_seconds);
+                        c.energy_balance_error, c.rescaled_bodies, c.mass_scaling_final, c.steps,
+                        c.wall_seconds);
             std::fflush(stdout);
         }
     }

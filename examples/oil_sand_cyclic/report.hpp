@@ -116,12 +116,14 @@ inline void write_summary(const std::string& dir, const std::vector<CaseRow>& ro
                      {"temperature_C", "frequency_Hz", "mass_scaling", "mass_scaling_max",
                       "platen_mass_kg", "time_step_s", "dt_over_dt_crit",
                       "load_period_over_natural_period", "inertia_ratio", "platen_work_J",
-                      "stored_plus_dissipated_J", "energy_balance_error", "steps", "wall_s"});
+                      "stored_plus_dissipated_J", "mass_rescaling_loss_J", "energy_balance_error",
+                      "rescaled_bodies", "mass_scaling_final", "steps", "wall_s"});
     for (const CaseRow& r : rows) {
         const auto& c = r.result;
         checks.row({r.temperature, c.frequency, c.mass_scaling, c.mass_scaling_max, c.platen_mass,
                     c.time_step, c.dt_over_dt_crit, c.load_period_over_natural, c.inertia_ratio,
-                    c.platen_work, c.stored_change + c.dissipated, c.energy_balance_error,
+                    c.platen_work, c.stored_change + c.dissipated, c.rescaling_loss,
+                    c.energy_balance_error, double(c.rescaled_bodies), c.mass_scaling_final,
                     double(c.steps), c.wall_seconds});
     }
     CsvWriter cycles(dir + "cycles.csv",
@@ -206,19 +208,24 @@ inline void write_report(const std::string& path, const Study& study,
       << "Mass scaling is chosen per case so that the load period is "
       << study.cyclic.quasi_static_ratio
       << " x the sample's lowest natural period (quarter-wave estimate with the Voigt stiffness); "
-         "the inertia ratio is the largest net body force sum m a over the force amplitude.\n\n"
+         "the inertia ratio is the largest net body force sum m a over the force amplitude. "
+         "Bodies whose critical step falls below dt / safety when contacts form during the test "
+         "are made heavier at the neighbour rebuild (momentum kept, the kinetic energy removed "
+         "booked in the energy balance): their count and the mass scaling at the end are "
+         "listed.\n\n"
       << "| T [degC] | f [Hz] | mass scaling | platen mass [kg] | dt [s] | dt/dt_crit | T_load/T_n "
          "| "
-         "inertia ratio | platen work [J] | stored + dissipated [J] | energy error | steps | wall "
-         "[s] |\n"
-         "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+         "inertia ratio | platen work [J] | stored + dissipated [J] | energy error | rescaled "
+         "bodies | mass scaling at end | steps | wall [s] |\n"
+         "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     for (const CaseRow& r : rows) {
         const auto& c = r.result;
         o << "| " << r.temperature << " | " << c.frequency << " | " << c.mass_scaling << " | "
           << c.platen_mass << " | " << c.time_step << " | " << c.dt_over_dt_crit << " | "
           << c.load_period_over_natural << " | " << c.inertia_ratio << " | " << c.platen_work
           << " | " << c.stored_change + c.dissipated << " | " << c.energy_balance_error << " | "
-          << c.steps << " | " << c.wall_seconds << " |\n";
+          << c.rescaled_bodies << " | " << c.mass_scaling_final << " | " << c.steps << " | "
+          << c.wall_seconds << " |\n";
     }
     o << "\n## Results\n\n| T [degC] | f [Hz] | abs(E*) peak [Pa] | phi peak [deg] | abs(E*) lsq "
          "[Pa] | "

@@ -95,7 +95,10 @@ struct CyclicCase {
     double platen_work = 0.0;          ///< [J]
     double stored_change = 0.0;        ///< contact stored + kinetic energy change [J]
     double dissipated = 0.0;           ///< by all contact laws [J]
-    double energy_balance_error = 0.0; ///< |W - (dE + D)| / W
+    double rescaling_loss = 0.0;       ///< kinetic energy removed by mass rescaling [J]
+    std::size_t rescaled_bodies = 0;   ///< bodies made heavier during the test
+    double mass_scaling_final = 1.0;   ///< scaled total mass / true total mass at the end
+    double energy_balance_error = 0.0; ///< |W - (dE + D + rescaling loss)| / W
     std::size_t steps = 0;
     double wall_seconds = 0.0;
 };
@@ -204,6 +207,9 @@ inline CyclicCase run_cyclic_case(const SampleData& prepared, const LawParameter
     Settings settings = prepared.settings;
     settings.time_step = out.time_step;
     settings.log = nullptr;
+    // Contacts that form during the test (grains meeting where bitumen flowed away) can be
+    // stiffer than those the masses were scaled for: rescaled at each rebuild (as PFC does).
+    settings.mass_rescaling_safety = o.safety_factor;
     const double t0 = prepared.time;
     // Platen mass: a tenth of the (scaled) sample, and at least what the explicit step needs
     // on the wall contacts' springs; light enough that its own resonance on the sample is
@@ -239,6 +245,7 @@ inline CyclicCase run_cyclic_case(const SampleData& prepared, const LawParameter
     const auto energy_now = [&] { return sim.stored_energy() + sim.assembly().kinetic_energy(); };
     const double w_start = platen_work(), e_start = energy_now();
     const double d_start = sim.energy_ledger().contact_dissipation;
+    const double r_start = sim.energy_ledger().mass_rescaling;
 
     std::optional<CsvWriter> history;
     if (!o.history_csv.empty()) {
@@ -299,8 +306,17 @@ inline CyclicCase run_cyclic_case(const SampleData& prepared, const LawParameter
     out.platen_work = platen_work() - w_start;
     out.stored_change = energy_now() - e_start;
     out.dissipated = sim.energy_ledger().contact_dissipation - d_start;
-    out.energy_balance_error = std::fabs(out.platen_work - out.stored_change - out.dissipated) /
-                               std::fabs(out.platen_work);
+    out.rescaling_loss = sim.energy_ledger().mass_rescaling - r_start;
+    out.rescaled_bodies = sim.rescaled_bodies();
+    out.energy_balance_error =
+        std::fabs(out.platen_work - out.stored_change - out.dissipated - out.rescaling_loss) /
+        std::fabs(out.platen_work);
+    double final_mass = 0.0;
+    for (std::size_t b = 0; b < sim.assembly().body_count(); ++b) {
+        final_mass += sim.assembly().body_mass[b];
+        out.mass_scaling_max = std::max(out.mass_scaling_max, sim.assembly().body_mass[b] / m0[b]);
+    }
+    out.mass_scaling_final = final_mass / mass;
     for (std::size_t c = 0; c < o.cycles; ++c)
         out.dissipated_per_cycle.push_back((dissipation_at_sample[(c + 1) * o.samples_per_cycle] -
                                             dissipation_at_sample[c * o.samples_per_cycle]) /
