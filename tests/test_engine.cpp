@@ -438,7 +438,7 @@ TEST_CASE("a rebuild that finds the time step above critical stops the run, or r
         const auto& a = sim.assembly();
         const double m_light = a.body_mass[1], e0 = 0.5 * m_light * 0.01;
         sim.run(2000); // the heavy grain enters the light one's candidates
-        CHECK(sim.rescaled_bodies() == 1);
+        CHECK(sim.mass_rescalings() == 1);
         // (3e-5 / 0.3 / 1.2533e-6)^2 = 6366
         CHECK(a.body_mass[1] == rel_approx(6366.2 * m_light).epsilon(1e-4));
         CHECK(a.body_mass[2] == rel_approx(3.14159e-6 * 1e6).epsilon(1e-5)); // untouched

@@ -158,12 +158,20 @@ TEST_CASE("quick oil-sand study: trends and consistency of the measured moduli" 
         CHECK(inertia[r] < 0.05); // quasi-static
         for (std::size_t q = 0; q < t.rows(); ++q)
             if (f[q] == f[r] && T[q] > T[r]) CHECK(el[q] < el[r]); // softer when warmer
-        if (T[r] > -29.0) continue;
-        CHECK(phil[r] > 0.0);
+        CHECK(phil[r] >= 0.0);
         CHECK(phil[r] < 90.0);
+        // At 10 degC the synthetic bitumen (1.4 kPa s) has flowed out of the grain contacts and
+        // the elastic quartz skeleton carries the load: phi is a few degrees, the peak method's
+        // lag is within its noise and |E*| no longer rises with frequency (docs/oil-sand.md,
+        // what is wrong). The remaining checks hold where the bitumen carries load.
+        if (T[r] > 0.0) continue;
+        CHECK(phil[r] > 0.0);
         CHECK(phi[r] > 0.0);
         CHECK(phi[r] < 90.0);
-        CHECK(e[r] == rel_approx(el[r]).epsilon(0.05));      // peak and least squares agree
+        CHECK(e[r] == rel_approx(el[r]).epsilon(0.05)); // peak and least squares agree
+        // The peak lag is read off a strain that creeps by up to twice its amplitude per cycle
+        // (-30 degC, 10 Hz): within 7 degrees of the fit's (seen: 6.4).
+        CHECK(std::fabs(phi[r] - phil[r]) < 7.0);
         CHECK(loop[r] == rel_approx(diss[r]).epsilon(0.05)); // loop work = contact dissipation
         for (std::size_t q = 0; q < t.rows(); ++q)
             if (T[q] == T[r] && f[q] > f[r]) CHECK(el[q] > el[r]); // stiffer at higher frequency

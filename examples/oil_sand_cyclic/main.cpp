@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <mutex>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -54,8 +55,14 @@ int main(int argc, char** argv) try {
     fs::create_directories(out_dir);
     const std::string dir = out_dir + "/";
 
-    std::vector<flagship::Prepared> prepared;
-    for (double T : study.temperatures) {
+    // Temperatures are prepared, and cases tested, `threads` at a time: each is a serial
+    // simulation of its own (a few hundred bodies do not gain from a threaded force loop).
+    const int threads = study.threads > 0 ? study.threads : flagship::available_threads();
+    std::mutex print;
+
+    std::vector<flagship::Prepared> prepared(study.temperatures.size());
+    flagship::parallel_for(prepared.size(), threads, [&](std::size_t k) {
+        const double T = study.temperatures[k];
         oilsand::RunConfig rc = study.sample;
         rc.model.temperature_C = T;
         const oilsand::BitumenCalibration cal = oilsand::calibrate_bitumen(rc.model);
@@ -65,51 +72,52 @@ int main(int argc, char** argv) try {
             rc.consolidation.history_csv = dir + "consolidation_" + tag(T) + ".csv";
             const oilsand::ConsolidationResult r =
                 oilsand::consolidate(oilsand::build_sample(rc), rc.model, cal, rc.consolidation);
+            save_sample(r.state, file);
+            flagship::write_prepared(dir + "prepared_" + tag(T) + ".toml", r);
+            std::lock_guard lock(print);
             std::cout << "prepare " << T
                       << " degC: " << (r.converged ? "consolidated" : "NOT converged") << " in "
                       << r.steps << " steps, " << r.wall_seconds << " s" << std::endl;
-            save_sample(r.state, file);
-            flagship::write_prepared(dir + "prepared_" + tag(T) + ".toml", r);
             p.consolidation = r;
         }
         p.state = load_sample(file);
         p.bridge_volume = flagship::read_bridge_volume(dir + "prepared_" + tag(T) + ".toml");
-        prepared.push_back(std::move(p));
-    }
+        prepared[k] = std::move(p);
+    });
     if (stage == "prepare") return 0;
 
-    std::vector<flagship::CaseRow> rows;
+    std::vector<oilsand::LawParameters> laws;
     for (const flagship::Prepared& p : prepared) {
-        const oilsand::LawParameters laws = oilsand::law_parameters(
-            [&] {
-                auto m = study.sample.model;
-                m.temperature_C = p.temperature;
-                return m;
-            }(),
-            p.calibration, p.bridge_volume);
-        for (double f : study.frequencies) {
-            oilsand::CyclicOptions o = study.cyclic;
-            o.frequency = f;
-            o.history_csv = dir + "history_" + tag(p.temperature, f) + ".csv";
-            if (study.vtk) {
-                o.vtk_dir = dir + "vtk";
-                o.vtk_prefix = tag(p.temperature, f);
-            }
-            const oilsand::CyclicCase c = oilsand::run_cyclic_case(p.state, laws, o);
-            rows.push_back({p.temperature, c});
-            std::printf("test %g degC %g Hz: |E*| = %.4g Pa (lsq %.4g), phi = %.2f deg (lsq %.2f), "
-                        "mass x%.3g (body max %.3g), dt/dt_crit %.2f, T/Tn %.1f, inertia %.2g, "
-                        "energy error %.2g, %zu bodies rescaled (mass x%.3g at the end), "
-                        "%zu steps, %.1f s\n",
-                        p.temperature, f, c.summary.peak_modulus_detrended.mean,
-                        c.summary.lsq.modulus, c.summary.peak_phase_deg.mean,
-                        c.summary.lsq.phase_deg, c.mass_scaling, c.mass_scaling_max,
-                        c.dt_over_dt_crit, c.load_period_over_natural, c.inertia_ratio,
-                        c.energy_balance_error, c.rescaled_bodies, c.mass_scaling_final, c.steps,
-                        c.wall_seconds);
-            std::fflush(stdout);
-        }
+        auto m = study.sample.model;
+        m.temperature_C = p.temperature;
+        laws.push_back(oilsand::law_parameters(m, p.calibration, p.bridge_volume));
     }
+    const std::size_t nf = study.frequencies.size();
+    std::vector<flagship::CaseRow> rows(prepared.size() * nf);
+    flagship::parallel_for(rows.size(), threads, [&](std::size_t k) {
+        const flagship::Prepared& p = prepared[k / nf];
+        const double f = study.frequencies[k % nf];
+        oilsand::CyclicOptions o = study.cyclic;
+        o.frequency = f;
+        o.history_csv = dir + "history_" + tag(p.temperature, f) + ".csv";
+        if (study.vtk) {
+            o.vtk_dir = dir + "vtk";
+            o.vtk_prefix = tag(p.temperature, f);
+        }
+        const oilsand::CyclicCase c = oilsand::run_cyclic_case(p.state, laws[k / nf], o);
+        rows[k] = {p.temperature, c};
+        std::lock_guard lock(print);
+        std::printf("test %g degC %g Hz: |E*| = %.4g Pa (lsq %.4g), phi = %.2f deg (lsq %.2f), "
+                    "mass x%.3g (body max %.3g), dt/dt_crit %.2f, T/Tn %.1f, inertia %.2g, "
+                    "energy error %.2g, %zu mass rescalings (mass x%.3g at the end), "
+                    "%zu steps, %.1f s\n",
+                    p.temperature, f, c.summary.peak_modulus_detrended.mean, c.summary.lsq.modulus,
+                    c.summary.peak_phase_deg.mean, c.summary.lsq.phase_deg, c.mass_scaling,
+                    c.mass_scaling_max, c.dt_over_dt_crit, c.load_period_over_natural,
+                    c.inertia_ratio, c.energy_balance_error, c.mass_rescalings,
+                    c.mass_scaling_final, c.steps, c.wall_seconds);
+        std::fflush(stdout);
+    });
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - clock0).count();
     flagship::write_summary(dir, rows);

@@ -1,10 +1,17 @@
 #pragma once
 // The flagship's config and outputs: what the study is, and how its results are written.
+#include <cstddef>
+#include <exception>
 #include <filesystem>
 #include <fstream>
+#include <mutex>
 #include <sstream>
 #include <string>
 #include <vector>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 #include "viscodem/io/config.hpp"
 #include "viscodem/io/csv.hpp"
@@ -22,6 +29,7 @@ struct Study {
     std::vector<double> temperatures{-30.0, 10.0};
     std::vector<double> frequencies{10.0, 7.0, 5.0, 3.0};
     bool vtk = true;
+    int threads = 0; ///< cases (and temperatures) run at once; 0: one per core
     std::string
         measured_csv; ///< optional temperature_C,frequency_Hz,dynamic_modulus_Pa,phase_angle_deg
 };
@@ -46,6 +54,8 @@ inline Study read_study(Config& cfg, const std::filesystem::path& base) {
     c.platen_mass = cfg.get_or("platen_mass_kg", c.platen_mass);
     c.vtk_snapshots = std::size_t(cfg.get_or("vtk_snapshots", std::int64_t(c.vtk_snapshots)));
     s.vtk = cfg.get_or("vtk", s.vtk);
+    s.threads = int(cfg.get_or("threads", std::int64_t(s.threads)));
+    require_non_negative("threads", double(s.threads));
     std::string measured = cfg.get_or<std::string>("measured_csv", "");
     if (!measured.empty()) {
         const std::filesystem::path q(measured);
@@ -56,6 +66,32 @@ inline Study read_study(Config& cfg, const std::filesystem::path& base) {
     s.sample = oilsand::read_run_config(cfg.table("sample"), base);
     cfg.finish();
     return s;
+}
+
+inline int available_threads() {
+#ifdef _OPENMP
+    return omp_get_max_threads();
+#else
+    return 1;
+#endif
+}
+
+/// fn(0) ... fn(n - 1) on up to `threads` threads; the first exception is rethrown once all
+/// have finished, so that the other cases still write their files.
+template <class Fn>
+void parallel_for(std::size_t n, int threads, Fn&& fn) {
+    std::exception_ptr first;
+    std::mutex guard;
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads) if (threads > 1)
+    for (std::ptrdiff_t k = 0; k < std::ptrdiff_t(n); ++k) {
+        try {
+            fn(std::size_t(k));
+        } catch (...) {
+            std::lock_guard lock(guard);
+            if (!first) first = std::current_exception();
+        }
+    }
+    if (first) std::rethrow_exception(first);
 }
 
 struct Prepared {
@@ -117,13 +153,13 @@ inline void write_summary(const std::string& dir, const std::vector<CaseRow>& ro
                       "platen_mass_kg", "time_step_s", "dt_over_dt_crit",
                       "load_period_over_natural_period", "inertia_ratio", "platen_work_J",
                       "stored_plus_dissipated_J", "mass_rescaling_loss_J", "energy_balance_error",
-                      "rescaled_bodies", "mass_scaling_final", "steps", "wall_s"});
+                      "mass_rescalings", "mass_scaling_final", "steps", "wall_s"});
     for (const CaseRow& r : rows) {
         const auto& c = r.result;
         checks.row({r.temperature, c.frequency, c.mass_scaling, c.mass_scaling_max, c.platen_mass,
                     c.time_step, c.dt_over_dt_crit, c.load_period_over_natural, c.inertia_ratio,
                     c.platen_work, c.stored_change + c.dissipated, c.rescaling_loss,
-                    c.energy_balance_error, double(c.rescaled_bodies), c.mass_scaling_final,
+                    c.energy_balance_error, double(c.mass_rescalings), c.mass_scaling_final,
                     double(c.steps), c.wall_seconds});
     }
     CsvWriter cycles(dir + "cycles.csv",
@@ -211,12 +247,12 @@ inline void write_report(const std::string& path, const Study& study,
          "the inertia ratio is the largest net body force sum m a over the force amplitude. "
          "Bodies whose critical step falls below dt / safety when contacts form during the test "
          "are made heavier at the neighbour rebuild (momentum kept, the kinetic energy removed "
-         "booked in the energy balance): their count and the mass scaling at the end are "
+         "booked in the energy balance): the rescalings and the mass scaling at the end are "
          "listed.\n\n"
       << "| T [degC] | f [Hz] | mass scaling | platen mass [kg] | dt [s] | dt/dt_crit | T_load/T_n "
          "| "
-         "inertia ratio | platen work [J] | stored + dissipated [J] | energy error | rescaled "
-         "bodies | mass scaling at end | steps | wall [s] |\n"
+         "inertia ratio | platen work [J] | stored + dissipated [J] | energy error | mass "
+         "rescalings | mass scaling at end | steps | wall [s] |\n"
          "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     for (const CaseRow& r : rows) {
         const auto& c = r.result;
@@ -224,7 +260,7 @@ inline void write_report(const std::string& path, const Study& study,
           << c.platen_mass << " | " << c.time_step << " | " << c.dt_over_dt_crit << " | "
           << c.load_period_over_natural << " | " << c.inertia_ratio << " | " << c.platen_work
           << " | " << c.stored_change + c.dissipated << " | " << c.energy_balance_error << " | "
-          << c.rescaled_bodies << " | " << c.mass_scaling_final << " | " << c.steps << " | "
+          << c.mass_rescalings << " | " << c.mass_scaling_final << " | " << c.steps << " | "
           << c.wall_seconds << " |\n";
     }
     o << "\n## Results\n\n| T [degC] | f [Hz] | abs(E*) peak [Pa] | phi peak [deg] | abs(E*) lsq "

@@ -316,9 +316,10 @@ public:
     std::size_t neighbour_builds() const {
         return builds_;
     }
-    /// Bodies made heavier at rebuilds so far (Settings::mass_rescaling_safety).
-    std::size_t rescaled_bodies() const {
-        return rescaled_bodies_;
+    /// Mass rescalings at rebuilds so far (Settings::mass_rescaling_safety): a body counts once
+    /// per rebuild that made it heavier.
+    std::size_t mass_rescalings() const {
+        return mass_rescalings_;
     }
     const EnergyLedger& energy_ledger() const {
         return ledger_;
@@ -1146,7 +1147,7 @@ private:
             a_.body_velocity[b] = (1.0 / f) * a_.body_velocity[b];
             a_.body_angular_velocity[b] /= f;
             ledger_.mass_rescaling += ke * (1.0 - 1.0 / f);
-            ++rescaled_bodies_;
+            ++mass_rescalings_;
             changed = true;
         }
         if (changed) refresh_effective_masses();
@@ -1283,7 +1284,7 @@ private:
     EnergyLedger ledger_;
     double skin_ = 0.0;
     double dt_crit_ = 0.0;
-    std::size_t rescaled_bodies_ = 0;
+    std::size_t mass_rescalings_ = 0;
     double time_ = 0.0;
     std::size_t step_ = 0;
     std::size_t builds_ = 0;

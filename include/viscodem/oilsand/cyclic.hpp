@@ -96,7 +96,7 @@ struct CyclicCase {
     double stored_change = 0.0;        ///< contact stored + kinetic energy change [J]
     double dissipated = 0.0;           ///< by all contact laws [J]
     double rescaling_loss = 0.0;       ///< kinetic energy removed by mass rescaling [J]
-    std::size_t rescaled_bodies = 0;   ///< bodies made heavier during the test
+    std::size_t mass_rescalings = 0;   ///< body rescalings during the test (per body and rebuild)
     double mass_scaling_final = 1.0;   ///< scaled total mass / true total mass at the end
     double energy_balance_error = 0.0; ///< |W - (dE + D + rescaling loss)| / W
     std::size_t steps = 0;
@@ -307,7 +307,7 @@ inline CyclicCase run_cyclic_case(const SampleData& prepared, const LawParameter
     out.stored_change = energy_now() - e_start;
     out.dissipated = sim.energy_ledger().contact_dissipation - d_start;
     out.rescaling_loss = sim.energy_ledger().mass_rescaling - r_start;
-    out.rescaled_bodies = sim.rescaled_bodies();
+    out.mass_rescalings = sim.mass_rescalings();
     out.energy_balance_error =
         std::fabs(out.platen_work - out.stored_change - out.dissipated - out.rescaling_loss) /
         std::fabs(out.platen_work);
