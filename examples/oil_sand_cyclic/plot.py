@@ -4,6 +4,7 @@
 strain_response.png  strain (and applied stress) vs time, per temperature and frequency
 modulus_phase.png    |E*| and phase angle vs frequency, both temperatures (measured overlaid)
 hysteresis.png       stress-strain loops per frequency
+temperature.png      |E*| and phase angle vs temperature per frequency (three or more temperatures)
 All inputs of the study are SYNTHETIC (data/README.md); the figures say so.
 """
 import csv
@@ -105,6 +106,29 @@ def main():
     fig.suptitle("Hysteresis loops\n" + NOTE, fontsize=9)
     fig.tight_layout()
     fig.savefig(os.path.join(out, "hysteresis.png"), dpi=120)
+
+    if len(temps) < 3:
+        return
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4))
+    for f in freqs:
+        rs = sorted((r for r in summary if r["frequency_Hz"] == f), key=lambda r: r["temperature_C"])
+        t = [r["temperature_C"] for r in rs]
+        a1.plot(t, [r["dynamic_modulus_lsq_Pa"] for r in rs], "s-", label=f"{f:g} Hz, lsq")
+        a1.plot(t, [r["dynamic_modulus_Pa"] for r in rs], "o:", color=a1.lines[-1].get_color(),
+                label=f"{f:g} Hz, peak")
+        a2.plot(t, [r["phase_angle_lsq_deg"] for r in rs], "s-", label=f"{f:g} Hz, lsq")
+        a2.plot(t, [r["phase_angle_deg"] for r in rs], "o:", color=a2.lines[-1].get_color(),
+                label=f"{f:g} Hz, peak")
+    a1.set_yscale("log")
+    a1.set_xlabel("temperature [degC]")
+    a1.set_ylabel("|E*| [Pa]")
+    a2.set_xlabel("temperature [degC]")
+    a2.set_ylabel("phase angle [deg]")
+    a1.legend(fontsize=7)
+    a2.legend(fontsize=7)
+    fig.suptitle("Dynamic modulus and phase angle vs temperature\n" + NOTE, fontsize=9)
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "temperature.png"), dpi=120)
 
 
 if __name__ == "__main__":
