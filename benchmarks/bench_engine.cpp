@@ -22,7 +22,8 @@ using PeerSim = Simulation<Linear, VelocityVerlet>;
 // (or VISCODEM_PEER_WORK names it); otherwise a jittered lattice of the same discs.
 Assembly start_state(std::size_t n) {
     const char* env = std::getenv("VISCODEM_PEER_WORK");
-    const std::string dir = env ? env : std::string(VISCODEM_SOURCE_DIR) + "/../shared/bench/peers/work";
+    const std::string dir =
+        env ? env : std::string(VISCODEM_SOURCE_DIR) + "/../shared/bench/peers/work";
     const std::string file = dir + "/init_" + std::to_string(n) + ".txt";
     Assembly a = std::ifstream(file).good() ? peer::read_init(file) : peer::lattice(n);
     a.sort_spatially(2.0 * 0.6e-3 + peer::skin);
@@ -31,8 +32,11 @@ Assembly start_state(std::size_t n) {
 
 PeerSim make_sim(std::size_t n, int threads) {
     return PeerSim(start_state(n), {peer::contact_law()},
-                   {.time_step = peer::time_step, .skin = peer::skin, .threads = threads,
-                    .max_initial_overlap = 1.0, .log = nullptr});
+                   {.time_step = peer::time_step,
+                    .skin = peer::skin,
+                    .threads = threads,
+                    .max_initial_overlap = 1.0,
+                    .log = nullptr});
 }
 
 void broad_phase(benchmark::State& st) {
