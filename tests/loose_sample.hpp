@@ -1,9 +1,16 @@
 #pragma once
 // The loose linear sample the servo and platen tests consolidate (same sample, so their step
-// counts compare).
+// counts compare), and the consolidation run and checks they share.
+#include <doctest/doctest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
 #include <cstdint>
 
+#include "viscodem/boundary/servo.hpp"
 #include "viscodem/core/assembly.hpp"
+#include "viscodem/measure/stress.hpp"
 
 namespace test_samples {
 
@@ -29,6 +36,48 @@ inline viscodem::Assembly loose_sample(int nx, int ny, std::uint64_t seed) {
                         .density = rho});
     a.add_box_walls({-0.2e-3, -0.2e-3}, {nx * h + 0.2e-3, ny * h + 0.2e-3});
     return a;
+}
+
+struct ConsolidationOutcome {
+    std::size_t steps = 0;
+    bool stopped = false;
+    double max_wall_stress = 0.0; // over every step and wall [Pa]
+    viscodem::BoxStress final_stress;
+    viscodem::StressTensor contact;
+};
+
+// Runs to ConsolidationStop at `target` [Pa] (or max_steps), with the extra observers.
+template <class Sim, class... Obs>
+ConsolidationOutcome consolidate(Sim& sim, double target, std::size_t max_steps, Obs&&... obs) {
+    using namespace viscodem;
+    ConsolidationOutcome o;
+    ConsolidationStop stop({.target_stress = target});
+    auto peak = [&](const Sim& s) {
+        const auto w = wall_stresses(s.assembly().walls, s.assembly().thickness);
+        o.max_wall_stress = std::max({o.max_wall_stress, w.bottom, w.right, w.top, w.left});
+    };
+    o.steps = sim.run_until(stop, max_steps, peak, obs...);
+    o.stopped = o.steps < max_steps;
+    const auto& a = sim.assembly();
+    o.final_stress = wall_stresses(a.walls, a.thickness);
+    o.contact = contact_stress(sim, box_geometry(a.walls).area());
+    return o;
+}
+
+// Every wall within 0.5 % of the target, overshoot at most 5 %, the Love-Weber average against
+// the walls within 2 % of the target (and its shear components, when asked).
+inline void check_consolidated(const ConsolidationOutcome& o, double target, bool check_shear) {
+    CHECK(o.stopped);
+    for (double s :
+         {o.final_stress.bottom, o.final_stress.right, o.final_stress.top, o.final_stress.left})
+        CHECK(std::fabs(s - target) <= 0.005 * target);
+    CHECK(o.max_wall_stress <= 1.05 * target);
+    CHECK(std::fabs(o.contact.xx - o.final_stress.horizontal()) <= 0.02 * target);
+    CHECK(std::fabs(o.contact.yy - o.final_stress.vertical()) <= 0.02 * target);
+    if (check_shear) {
+        CHECK(std::fabs(o.contact.xy) <= 0.02 * target);
+        CHECK(std::fabs(o.contact.yx) <= 0.02 * target);
+    }
 }
 
 } // namespace test_samples

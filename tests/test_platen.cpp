@@ -29,6 +29,8 @@ constexpr double sigma0 = 1e5; // [Pa] (PHYSICS.md 9, ASSUMED value)
 constexpr double r_max = 1e-3; // [m]
 constexpr double rho = 2650.0; // quartz [kg/m^3]
 
+using test_samples::check_consolidated;
+using test_samples::ConsolidationOutcome;
 using test_samples::loose_sample;
 
 using Laws =
@@ -42,40 +44,6 @@ Assembly disc_under_platen(double r, double y, double width) {
     a.make_kinematic(b);
     a.add_wall({.a = {0.5 * width, y}, .b = {-0.5 * width, y}});
     return a;
-}
-
-struct Outcome {
-    std::size_t steps = 0;
-    bool stopped = false;
-    double max_wall_stress = 0.0;
-    BoxStress final_stress;
-    StressTensor contact;
-};
-
-template <class Sim>
-Outcome consolidate(Sim& sim, std::size_t max_steps) {
-    Outcome o;
-    ConsolidationStop stop({.target_stress = sigma0});
-    auto peak = [&](const Sim& s) {
-        const auto w = wall_stresses(s.assembly().walls, s.assembly().thickness);
-        o.max_wall_stress = std::max({o.max_wall_stress, w.bottom, w.right, w.top, w.left});
-    };
-    o.steps = sim.run_until(stop, max_steps, peak);
-    o.stopped = o.steps < max_steps;
-    const auto& a = sim.assembly();
-    o.final_stress = wall_stresses(a.walls, a.thickness);
-    o.contact = contact_stress(sim, box_geometry(a.walls).area());
-    return o;
-}
-
-void check_consolidated(const Outcome& o) {
-    CHECK(o.stopped);
-    for (double s :
-         {o.final_stress.bottom, o.final_stress.right, o.final_stress.top, o.final_stress.left})
-        CHECK(std::fabs(s - sigma0) <= 0.005 * sigma0);
-    CHECK(o.max_wall_stress <= 1.05 * sigma0);
-    CHECK(std::fabs(o.contact.xx - o.final_stress.horizontal()) <= 0.02 * sigma0);
-    CHECK(std::fabs(o.contact.yy - o.final_stress.vertical()) <= 0.02 * sigma0);
 }
 
 template <class Sim>
@@ -152,12 +120,12 @@ TEST_CASE("platens consolidate a linear sample to the target (0.5 %), no oversho
         loose_sample(18, 17, 7), {quartz, wall}, {.time_step = dt, .log = nullptr}, {},
         isotropic_platens(sigma0, {.damping = 0.7, .contact_stiffness = 1e7, .max_velocity = 0.2}),
         LocalDamping{0.7});
-    const Outcome o = consolidate(sim, 60000);
+    const ConsolidationOutcome o = test_samples::consolidate(sim, sigma0, 60000);
     MESSAGE("linear: ", o.steps, " steps, max wall stress ", o.max_wall_stress / sigma0,
             " sigma0, walls ", o.final_stress.bottom, " ", o.final_stress.right, " ",
             o.final_stress.top, " ", o.final_stress.left, ", contact xx ", o.contact.xx, " yy ",
             o.contact.yy, ", platen mass ", sim.boundary().mass(0), " kg");
-    check_consolidated(o);
+    check_consolidated(o, sigma0, false);
     check_box_closed(sim);
     // Test_servo.cpp's servo needs about 10 000 steps for this sample.
     CHECK(o.steps < 10000);
@@ -181,13 +149,13 @@ TEST_CASE("platens consolidate a soft Burgers sample behind stiff wall contacts"
         isotropic_platens(sigma0,
                           {.damping = 0.7, .contact_stiffness = k_wall, .max_velocity = 0.2}),
         LocalDamping{0.7});
-    const Outcome o = consolidate(sim, 60000);
+    const ConsolidationOutcome o = test_samples::consolidate(sim, sigma0, 60000);
     MESSAGE("Burgers: ", o.steps, " steps (", o.steps * dt, " s), max wall stress ",
             o.max_wall_stress / sigma0, " sigma0, walls ", o.final_stress.bottom, " ",
             o.final_stress.right, " ", o.final_stress.top, " ", o.final_stress.left,
             ", contact xx ", o.contact.xx, " yy ", o.contact.yy, ", platen mass ",
             sim.boundary().mass(0), " kg");
-    check_consolidated(o);
+    check_consolidated(o, sigma0, false);
     check_box_closed(sim);
 }
 
@@ -208,7 +176,7 @@ TEST_CASE("a haversine platen tracks sigma_c + sigma_0 (1 - cos 2 pi f (t - t0))
         loose_sample(18, 17, 11), {quartz, wall}, {.time_step = dt, .log = nullptr}, {},
         isotropic_platens(sigma0, {.damping = 0.7, .contact_stiffness = 1e7, .max_velocity = 0.2}),
         LocalDamping{0.7});
-    REQUIRE(consolidate(prep, 60000).stopped);
+    REQUIRE(test_samples::consolidate(prep, sigma0, 60000).stopped);
 
     // The test stage: the top platen under the haversine, no platen damping, no body damping.
     HaversineStress pulse = h;

@@ -30,6 +30,8 @@ constexpr double r_max = 1e-3; // [m]
 constexpr double rho = 2650.0; // quartz [kg/m^3]
 constexpr double dt = 5e-6;    // [s]; about 0.35 of the critical step once packed
 
+using test_samples::check_consolidated;
+using test_samples::ConsolidationOutcome;
 using test_samples::loose_sample;
 
 // The normal dashpot of a wall contact for a disc of the mean radius (0.9 mm).
@@ -51,42 +53,11 @@ Linear::Params wall_law(double beta) {
     return {.normal_stiffness = 1e7, .normal_damping_ratio = beta}; // frictionless platens
 }
 
-struct ConsolidationOutcome {
-    std::size_t steps = 0;
-    bool stopped = false;
-    double max_wall_stress = 0.0; // over every step and wall [Pa]
-    BoxStress final_stress;
-    StressTensor contact;
-};
-
 template <class Sim>
-ConsolidationOutcome consolidate(Sim& sim, std::size_t max_steps, const std::string& csv) {
-    ConsolidationOutcome o;
-    ConsolidationStop stop({.target_stress = sigma0});
+ConsolidationOutcome consolidate_with_history(Sim& sim, std::size_t max_steps,
+                                              const std::string& csv) {
     BoxHistory history(csv, 20);
-    auto peak = [&](const Sim& s) {
-        const auto w = wall_stresses(s.assembly().walls, s.assembly().thickness);
-        o.max_wall_stress = std::max({o.max_wall_stress, w.bottom, w.right, w.top, w.left});
-    };
-    o.steps = sim.run_until(stop, max_steps, peak, history);
-    o.stopped = o.steps < max_steps;
-    const auto& a = sim.assembly();
-    o.final_stress = wall_stresses(a.walls, a.thickness);
-    o.contact = contact_stress(sim, box_geometry(a.walls).area());
-    return o;
-}
-
-void check_consolidated(const ConsolidationOutcome& o) {
-    CHECK(o.stopped);
-    for (double s :
-         {o.final_stress.bottom, o.final_stress.right, o.final_stress.top, o.final_stress.left})
-        CHECK(std::fabs(s - sigma0) <= 0.005 * sigma0);
-    CHECK(o.max_wall_stress <= 1.05 * sigma0);
-    // Love-Weber average against the walls, 2 % of the target.
-    CHECK(std::fabs(o.contact.xx - o.final_stress.horizontal()) <= 0.02 * sigma0);
-    CHECK(std::fabs(o.contact.yy - o.final_stress.vertical()) <= 0.02 * sigma0);
-    CHECK(std::fabs(o.contact.xy) <= 0.02 * sigma0);
-    CHECK(std::fabs(o.contact.yx) <= 0.02 * sigma0);
+    return test_samples::consolidate(sim, sigma0, max_steps, history);
 }
 
 std::string temp_path(const char* name) {
@@ -130,12 +101,12 @@ TEST_CASE("servo consolidates a linear sample to the target (0.5 %), no overshoo
                    .wall_contact_dashpot = wall_dashpot(beta)}),
             LocalDamping{0.7});
         const std::string csv = temp_path("viscodem_servo_history.csv");
-        const ConsolidationOutcome o = consolidate(sim, 60000, csv);
+        const ConsolidationOutcome o = consolidate_with_history(sim, 60000, csv);
         MESSAGE("beta ", beta, ": ", o.steps, " steps, max wall stress ",
                 o.max_wall_stress / sigma0, " sigma0, walls ", o.final_stress.bottom, " ",
                 o.final_stress.right, " ", o.final_stress.top, " ", o.final_stress.left,
                 " contact xx ", o.contact.xx, " yy ", o.contact.yy, " xy ", o.contact.xy);
-        check_consolidated(o);
+        check_consolidated(o, sigma0, true);
 
         // The box stays closed: each wall's ends lie on its neighbours.
         const auto& w = sim.assembly().walls;
@@ -172,12 +143,12 @@ TEST_CASE("servo consolidates a Burgers sample to the target (0.5 %), no oversho
         Servo({.target_stress = sigma0, .gain_factor = 0.5, .max_velocity = 0.2}),
         LocalDamping{0.7});
     const std::string csv = temp_path("viscodem_servo_burgers.csv");
-    const ConsolidationOutcome o = consolidate(sim, 60000, csv);
+    const ConsolidationOutcome o = consolidate_with_history(sim, 60000, csv);
     MESSAGE("Burgers: ", o.steps, " steps, max wall stress ", o.max_wall_stress / sigma0,
             " sigma0, walls ", o.final_stress.bottom, " ", o.final_stress.right, " ",
             o.final_stress.top, " ", o.final_stress.left, " contact xx ", o.contact.xx, " yy ",
             o.contact.yy, " xy ", o.contact.xy);
-    check_consolidated(o);
+    check_consolidated(o, sigma0, true);
     std::filesystem::remove(csv);
 }
 
@@ -202,7 +173,8 @@ TEST_CASE("haversine stress control tracks sigma_c + sigma_0 (1 - cos 2 pi f t) 
                .max_velocity = 0.2,
                .wall_contact_dashpot = wall_dashpot(0.1)}),
         LocalDamping{0.7});
-    const ConsolidationOutcome o = consolidate(prep, 60000, temp_path("viscodem_h_prep.csv"));
+    const ConsolidationOutcome o =
+        consolidate_with_history(prep, 60000, temp_path("viscodem_h_prep.csv"));
     REQUIRE(o.stopped);
     std::filesystem::remove(temp_path("viscodem_h_prep.csv"));
 

@@ -37,6 +37,18 @@ def histories(out):
     return cases
 
 
+def finish_modulus_phase(fig, a1, a2, xlabel, title, path):
+    a1.set_yscale("log")
+    a1.set_ylabel("|E*| [Pa]")
+    a2.set_ylabel("phase angle [deg]")
+    for ax in (a1, a2):
+        ax.set_xlabel(xlabel)
+        ax.legend(fontsize=7)
+    fig.suptitle(title + "\n" + NOTE, fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+
+
 def main():
     out = sys.argv[1] if len(sys.argv) > 1 else "out/oil_sand_cyclic"
     measured = sys.argv[2] if len(sys.argv) > 2 else None
@@ -80,16 +92,8 @@ def main():
                     label=f"{t:g} degC, measured")
             a2.plot([r["frequency_Hz"] for r in rs], [r["phase_angle_deg"] for r in rs], "k^",
                     label=f"{t:g} degC, measured")
-    a1.set_yscale("log")
-    a1.set_xlabel("frequency [Hz]")
-    a1.set_ylabel("|E*| [Pa]")
-    a2.set_xlabel("frequency [Hz]")
-    a2.set_ylabel("phase angle [deg]")
-    a1.legend(fontsize=7)
-    a2.legend(fontsize=7)
-    fig.suptitle("Dynamic modulus and phase angle\n" + NOTE, fontsize=9)
-    fig.tight_layout()
-    fig.savefig(os.path.join(out, "modulus_phase.png"), dpi=120)
+    finish_modulus_phase(fig, a1, a2, "frequency [Hz]", "Dynamic modulus and phase angle",
+                         os.path.join(out, "modulus_phase.png"))
 
     fig, axes = plt.subplots(1, len(freqs), figsize=(3.2 * len(freqs), 3.4), squeeze=False)
     for ax, f in zip(axes[0], freqs):
@@ -119,16 +123,9 @@ def main():
         a2.plot(t, [r["phase_angle_lsq_deg"] for r in rs], "s-", label=f"{f:g} Hz, lsq")
         a2.plot(t, [r["phase_angle_deg"] for r in rs], "o:", color=a2.lines[-1].get_color(),
                 label=f"{f:g} Hz, peak")
-    a1.set_yscale("log")
-    a1.set_xlabel("temperature [degC]")
-    a1.set_ylabel("|E*| [Pa]")
-    a2.set_xlabel("temperature [degC]")
-    a2.set_ylabel("phase angle [deg]")
-    a1.legend(fontsize=7)
-    a2.legend(fontsize=7)
-    fig.suptitle("Dynamic modulus and phase angle vs temperature\n" + NOTE, fontsize=9)
-    fig.tight_layout()
-    fig.savefig(os.path.join(out, "temperature.png"), dpi=120)
+    finish_modulus_phase(fig, a1, a2, "temperature [degC]",
+                         "Dynamic modulus and phase angle vs temperature",
+                         os.path.join(out, "temperature.png"))
 
 
 if __name__ == "__main__":

@@ -1124,14 +1124,20 @@ private:
         for (std::size_t w = 0; w < a_.walls.size(); ++w)
             wall_reference_[w] = a_.walls[w].displacement;
         if (builds_ > 0) {
-            if (settings_.mass_rescaling_safety > 0.0) rescale_masses_for_time_step();
+            std::vector<double> dt_body = body_critical_time_steps();
+            // A body's step depends on its partners' masses (damping ratios): recomputed after
+            // a rescaling.
+            if (settings_.mass_rescaling_safety > 0.0 && rescale_masses_for_time_step(dt_body))
+                dt_body = body_critical_time_steps();
+            dt_crit_ = std::numeric_limits<double>::infinity();
+            for (double d : dt_body) dt_crit_ = std::min(dt_crit_, d);
             refuse_supercritical_after_rebuild();
         }
         ++builds_;
     }
 
-    void rescale_masses_for_time_step() {
-        const std::vector<double> dt_body = body_critical_time_steps();
+    /// True when a body was made heavier (Settings::mass_rescaling_safety).
+    bool rescale_masses_for_time_step(const std::vector<double>& dt_body) {
         const double target = settings_.time_step / settings_.mass_rescaling_safety;
         bool changed = false;
         for (std::size_t b = 0; b < a_.body_count(); ++b) {
@@ -1151,13 +1157,13 @@ private:
             changed = true;
         }
         if (changed) refresh_effective_masses();
+        return changed;
     }
 
     /// New candidates can be stiffer than those the time step was chosen for (a grain meeting
     /// a grain after the bitumen between them flowed away, on a mass scaled for the bitumen):
     /// such a run would blow up within a few hundred steps, or, worse, ring without blowing up.
-    void refuse_supercritical_after_rebuild() {
-        dt_crit_ = critical_time_step();
+    void refuse_supercritical_after_rebuild() const {
         if (settings_.time_step > dt_crit_)
             throw instability_error(detail::concat(
                 "time step above critical after the neighbour rebuild at step ", step_,
