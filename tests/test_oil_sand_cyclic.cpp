@@ -131,13 +131,18 @@ TEST_CASE("cyclic options are checked by name") {
           std::string::npos);
 }
 
-// Run by tests/oil_sand_cyclic.cmake on the output of `oil_sand_cyclic --config quick.toml`.
-// What the model gives with the SYNTHETIC data, checked as it is: at -30 degC a viscoelastic
-// response (0 < phi < 90, |E*| rising with frequency, peak and least squares agreeing, the loop
-// work equal to the contact dissipation); at 10 degC the very soft synthetic bitumen (G1 ~ 3e5
-// Pa) lets the quartz skeleton carry the load, the response is nearly elastic and its phase
-// angle is within noise of 0: only the temperature trend and the energy books are checked there
-// (docs/oil-sand.md discusses it).
+// Run by tests/oil_sand_cyclic.cmake on the output of `oil_sand_cyclic --config quick.toml`
+// (-30, -20 and 10 degC, 10 and 3 Hz, two conditioning cycles and two measured ones). What the
+// model gives with the SYNTHETIC data, checked as it is: at every temperature |E*| falls with
+// temperature, the fitted phase angle lies in (0, 90), peak and least squares moduli agree and
+// the energy books close; where the bitumen carries load (-30, -20 degC) also |E*| rising with
+// frequency, the peak method's phase in (0, 90) near the fitted one, and the loop work equal to
+// the contact dissipation. At 10 degC the very soft synthetic bitumen (G1 ~ 3e5 Pa, Maxwell time
+// 5 ms) has been squeezed out of the grain contacts by the first loading and the quartz skeleton
+// carries the load: nearly elastic (phi ~ 3 deg), |E*| independent of frequency within the
+// scatter of grain rearrangements (this sample +7 % from 3 to 10 Hz, the default crop -7 %), a
+// strain that is not a pure sinusoid (the peak lag strays from the fitted phase by a few degrees
+// either way) and a compaction that stores part of each cycle's work (docs/oil-sand.md).
 TEST_CASE("quick oil-sand study: trends and consistency of the measured moduli" * doctest::skip()) {
     const char* dir = std::getenv("VISCODEM_QUICK_OUT");
     REQUIRE(dir != nullptr);
@@ -158,22 +163,17 @@ TEST_CASE("quick oil-sand study: trends and consistency of the measured moduli" 
         CHECK(inertia[r] < 0.05); // quasi-static
         for (std::size_t q = 0; q < t.rows(); ++q)
             if (f[q] == f[r] && T[q] > T[r]) CHECK(el[q] < el[r]); // softer when warmer
-        CHECK(phil[r] >= 0.0);
-        CHECK(phil[r] < 90.0);
-        // At 10 degC the synthetic bitumen (1.4 kPa s) has flowed out of the grain contacts and
-        // the elastic quartz skeleton carries the load: phi is a few degrees, the peak method's
-        // lag is within its noise and |E*| no longer rises with frequency (docs/oil-sand.md,
-        // what is wrong). The remaining checks hold where the bitumen carries load.
-        if (T[r] > 0.0) continue;
         CHECK(phil[r] > 0.0);
-        CHECK(phi[r] > 0.0);
-        CHECK(phi[r] < 90.0);
+        CHECK(phil[r] < 90.0);
         CHECK(e[r] == rel_approx(el[r]).epsilon(0.05)); // peak and least squares agree
-        // The peak lag is read off a strain that creeps by up to twice its amplitude per cycle
-        // (-30 degC, 10 Hz): within 7 degrees of the fit's (seen: 6.4).
-        CHECK(std::fabs(phi[r] - phil[r]) < 7.0);
-        CHECK(loop[r] == rel_approx(diss[r]).epsilon(0.05)); // loop work = contact dissipation
+        if (T[r] > 0.0) continue;
         for (std::size_t q = 0; q < t.rows(); ++q)
             if (T[q] == T[r] && f[q] > f[r]) CHECK(el[q] > el[r]); // stiffer at higher frequency
+        CHECK(phi[r] > 0.0);
+        CHECK(phi[r] < 90.0);
+        // The peak lag of a strain that still creeps by twice its amplitude per cycle (10 Hz)
+        // and is not a pure sinusoid: within 6 degrees of the fit's (seen: 4.9).
+        CHECK(std::fabs(phi[r] - phil[r]) < 6.0);
+        CHECK(loop[r] == rel_approx(diss[r]).epsilon(0.05)); // loop work = contact dissipation
     }
 }

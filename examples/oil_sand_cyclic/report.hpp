@@ -23,9 +23,19 @@
 namespace flagship {
 using namespace viscodem;
 
+/// The study's per-case defaults: three measured cycles after two conditioning ones, load
+/// period 15 x the sample's lowest natural period.
+inline oilsand::CyclicOptions study_cyclic_defaults() {
+    oilsand::CyclicOptions c;
+    c.cycles = 5;
+    c.skip_cycles = 2;
+    c.quasi_static_ratio = 15.0;
+    return c;
+}
+
 struct Study {
-    oilsand::RunConfig sample;     ///< [sample]: oil_sand_sample's keys
-    oilsand::CyclicOptions cyclic; ///< per-case options (frequency set per case)
+    oilsand::RunConfig sample;                               ///< [sample]: oil_sand_sample's keys
+    oilsand::CyclicOptions cyclic = study_cyclic_defaults(); ///< frequency set per case
     std::vector<double> temperatures{-30.0, 10.0};
     std::vector<double> frequencies{10.0, 7.0, 5.0, 3.0};
     bool vtk = true;
@@ -139,6 +149,14 @@ inline double mean_after(const std::vector<double>& v, std::size_t skip) {
     return v.size() > skip ? s / double(v.size() - skip) : 0.0;
 }
 
+/// Root mean square residual of the strain's "sinusoid + drift" fit over its amplitude: how far
+/// the response is from linear viscoelastic, and why the peak lag (which sees every harmonic)
+/// can differ from the fitted phase (the fundamental's).
+inline double strain_fit_residual(const dynamic::Summary& s) {
+    const double a = s.lsq.strain.amplitude();
+    return a > 0.0 ? s.lsq.strain.rms_residual / a : 0.0;
+}
+
 inline void write_summary(const std::string& dir, const std::vector<CaseRow>& rows) {
     CsvWriter summary(dir + "summary.csv",
                       {"temperature_C", "frequency_Hz", "dynamic_modulus_Pa", "phase_angle_deg",
@@ -153,14 +171,15 @@ inline void write_summary(const std::string& dir, const std::vector<CaseRow>& ro
                       "platen_mass_kg", "time_step_s", "dt_over_dt_crit",
                       "load_period_over_natural_period", "inertia_ratio", "platen_work_J",
                       "stored_plus_dissipated_J", "mass_rescaling_loss_J", "energy_balance_error",
-                      "mass_rescalings", "mass_scaling_final", "steps", "wall_s"});
+                      "mass_rescalings", "mass_scaling_final", "strain_fit_residual", "steps",
+                      "wall_s"});
     for (const CaseRow& r : rows) {
         const auto& c = r.result;
         checks.row({r.temperature, c.frequency, c.mass_scaling, c.mass_scaling_max, c.platen_mass,
                     c.time_step, c.dt_over_dt_crit, c.load_period_over_natural, c.inertia_ratio,
                     c.platen_work, c.stored_change + c.dissipated, c.rescaling_loss,
                     c.energy_balance_error, double(c.mass_rescalings), c.mass_scaling_final,
-                    double(c.steps), c.wall_seconds});
+                    strain_fit_residual(c.summary), double(c.steps), c.wall_seconds});
     }
     CsvWriter cycles(dir + "cycles.csv",
                      {"temperature_C", "frequency_Hz", "cycle", "dynamic_modulus_Pa",
@@ -265,16 +284,21 @@ inline void write_report(const std::string& path, const Study& study,
     }
     o << "\n## Results\n\n| T [degC] | f [Hz] | abs(E*) peak [Pa] | phi peak [deg] | abs(E*) lsq "
          "[Pa] | "
-         "phi lsq [deg] | loop work [J/m3] | dissipated [J/m3] | strain per cycle |\n"
-         "|---|---|---|---|---|---|---|---|---|\n";
+         "phi lsq [deg] | loop work [J/m3] | dissipated [J/m3] | strain per cycle | strain in "
+         "the first cycle | strain fit residual |\n"
+         "|---|---|---|---|---|---|---|---|---|---|---|\n";
     for (const CaseRow& r : rows) {
         const auto& s = r.result.summary;
         o << "| " << r.temperature << " | " << r.result.frequency << " | "
           << s.peak_modulus_detrended.mean << " | " << s.peak_phase_deg.mean << " | "
           << s.lsq.modulus << " | " << s.lsq.phase_deg << " | " << s.work.mean << " | "
           << mean_after(r.result.dissipated_per_cycle, s.skip) << " | " << s.strain_increment.mean
-          << " |\n";
+          << " | " << (s.cycles.empty() ? 0.0 : s.cycles.front().strain_increment) << " | "
+          << strain_fit_residual(s) << " |\n";
     }
+    o << "\nStrain fit residual: rms residual of the strain's sinusoid-plus-drift fit over its "
+         "amplitude (0 for a linear viscoelastic response); the peak lag sees every harmonic, the "
+         "fitted phase only the fundamental, so the two phase angles part as it grows.\n";
     o << "\nFigures: strain_response.png, modulus_phase.png, hysteresis.png (plot.py).\n";
 }
 
