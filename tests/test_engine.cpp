@@ -360,6 +360,71 @@ TEST_CASE("threaded runs of clumps (slots gathered per body) agree with serial o
     CHECK(worst_angle < 1e-9); // [rad]
 }
 
+namespace {
+// Linear without evaluate_lane: the engine's scalar force loop, for comparison with the
+// vectorized one it uses for Linear on lone discs.
+struct LinearScalarLoop {
+    using Params = Linear::Params;
+    using State = Linear::State;
+    static void validate(const Params& p) { Linear::validate(p); }
+    static double stiffness(const Params& p) { return Linear::stiffness(p); }
+    static double reach(const Params& p, double a, double b) { return Linear::reach(p, a, b); }
+    static double damping_ratio(const Params& p, double m) { return Linear::damping_ratio(p, m); }
+    static ContactResponse<State> evaluate(const Params& p, const State& s,
+                                           const ContactKinematics& k) {
+        return Linear::evaluate(p, s, k);
+    }
+    static double stored_energy(const Params& p, const State& s, const ContactKinematics& k) {
+        return Linear::stored_energy(p, s, k);
+    }
+};
+static_assert(HasLaneEvaluate<Linear> && !HasLaneEvaluate<LinearScalarLoop>);
+} // namespace
+
+TEST_CASE("the vectorized lone-disc force loop equals the scalar one to round-off") {
+    // A periodic box of colliding, sliding and spinning discs: every branch of the law (apart,
+    // sticking, slipping, clipped), pairs across the periodic edges, neighbour rebuilds.
+    Assembly a;
+    a.domain = Domain::periodic({0.0, 0.0}, {0.05, 0.05});
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    for (int i = 0; i < 40; ++i)
+        for (int j = 0; j < 40; ++j)
+            a.add_disc({.center = {(i + 0.5) * 0.05 / 40, (j + 0.5) * 0.05 / 40},
+                        .radius = 0.56e-3 + 0.08e-3 * u(rng),
+                        .density = 2650.0,
+                        .velocity = {0.2 * (u(rng) - 0.5), 0.2 * (u(rng) - 0.5)},
+                        .angular_velocity = 50.0 * (u(rng) - 0.5)});
+    const Linear::Params p{.normal_stiffness = 1e5,
+                           .tangential_stiffness = 3e4,
+                           .friction = 0.3,
+                           .normal_damping_ratio = 0.2,
+                           .tangential_damping_ratio = 0.1};
+    for (int threads : {1, 2}) {
+        CAPTURE(threads);
+        const Settings settings{.time_step = 1e-5, .threads = threads, .log = nullptr};
+        Simulation<Linear, VelocityVerlet> lanes(a, {p}, settings);
+        Simulation<LinearScalarLoop, VelocityVerlet> scalar(a, {p}, settings);
+        lanes.run(400);
+        scalar.run(400);
+        REQUIRE(lanes.neighbour_builds() == scalar.neighbour_builds());
+        CHECK(lanes.neighbour_builds() > 1);
+        double dx = 0.0, dw = 0.0;
+        for (std::size_t b = 0; b < a.body_count(); ++b) {
+            dx = std::max(
+                dx, norm(lanes.assembly().body_position[b] - scalar.assembly().body_position[b]));
+            dw = std::max(dw, std::fabs(lanes.assembly().body_angular_velocity[b] -
+                                        scalar.assembly().body_angular_velocity[b]));
+        }
+        CHECK(dx < 1e-12); // [m], discs of 0.6 mm
+        CHECK(dw < 1e-7);  // [rad/s], spins of order 10 rad/s
+        CHECK(lanes.energy_ledger().contact_dissipation ==
+              rel_approx(scalar.energy_ledger().contact_dissipation).epsilon(1e-9));
+        CHECK(lanes.energy_ledger().contact_dissipation > 0.0);
+        CHECK(lanes.active_contacts() == scalar.active_contacts());
+    }
+}
+
 TEST_CASE("an error thrown by a law inside a threaded force pass reaches the caller") {
     Assembly a;
     for (int i = 0; i < 80; ++i)

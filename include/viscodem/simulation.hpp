@@ -261,6 +261,13 @@ public:
         }
         for_each_rule([&](auto r) {
             constexpr std::size_t R = decltype(r)::value;
+            if constexpr (HasLaneEvaluate<law_t<R>>) {
+                if (single) {
+                    dissipated += periodic ? evaluate_lone_disc_pairs<R, true>(commit, dt)
+                                           : evaluate_lone_disc_pairs<R, false>(commit, dt);
+                    return;
+                }
+            }
             if (periodic && single)
                 dissipated += evaluate_pairs<R, true, true>(commit, dt);
             else if (periodic)
@@ -843,6 +850,218 @@ private:
         L.active = active;
         if (commit) L.dissipated += e;
         return e;
+    }
+
+    /// Columns of pass (1) of evaluate_lone_disc_pairs, one block of pairs: one base address,
+    /// so that the gather loop keeps its pointers in registers.
+    static constexpr std::size_t lane_block = 128;
+    enum LaneColumn : std::size_t { c_dx, c_dy, c_dvx, c_dvy, c_wi, c_wj, c_ri, c_rj, c_count };
+    using LaneColumns = double[c_count][lane_block];
+
+    /// Pass (1) of evaluate_lone_disc_pairs. Kept scalar: vectorized, it becomes gather
+    /// instructions, which on the machine measured (AMD Zen 5) are slower than scalar loads.
+    template <bool Periodic>
+    [[gnu::optimize("no-tree-vectorize")]] static void
+    gather_pair_columns(std::size_t k0, std::size_t m, const std::uint32_t* ci,
+                        const std::uint32_t* cj, const std::uint8_t* image, const Vec2* pos,
+                        const Vec2* vel, const double* omega, const double* rad,
+                        const double* shift_x, const double* shift_y, LaneColumns& col) {
+        for (std::size_t q = 0; q < m; ++q) {
+            const std::size_t k = k0 + q;
+            const std::uint32_t i = ci[k], j = cj[k];
+            double ddx = pos[j].x - pos[i].x, ddy = pos[j].y - pos[i].y;
+            if constexpr (Periodic) {
+                if (image[k] != 4) { // few pairs straddle the box
+                    ddx -= shift_x[image[k]];
+                    ddy -= shift_y[image[k]];
+                }
+            }
+            col[c_dx][q] = ddx;
+            col[c_dy][q] = ddy;
+            col[c_dvx][q] = vel[j].x - vel[i].x;
+            col[c_dvy][q] = vel[j].y - vel[i].y;
+            col[c_wi][q] = omega[i];
+            col[c_wj][q] = omega[j];
+            col[c_ri][q] = rad[i];
+            col[c_rj][q] = rad[j];
+        }
+    }
+
+    /// evaluate_pairs<R, Periodic, true> for a law with evaluate_lane (concepts.hpp). One
+    /// contact evaluated alone is a chain of dependent latencies (loads, root, division, law,
+    /// store) that the core overlaps for only a few contacts at a time; in blocks, the law runs
+    /// on columns several contacts per instruction, and only the gather of neighbour data and the
+    /// sums into bodies (pairs sorted by i share their i, so they cannot vectorize) stay scalar.
+    /// Results equal evaluate_pairs' to round-off. Threads as there: each owns the bodies i of
+    /// its run of pairs.
+    template <std::size_t R, bool Periodic>
+    double evaluate_lone_disc_pairs(bool commit, double dt) {
+        auto& L = std::get<R>(lists_);
+        const std::size_t n = L.i.size();
+        const std::uint32_t* ci = L.i.data();
+        const bool direct = direct_accumulation_;
+        if (!direct) {
+            if (foreign_.size() < std::size_t(threads_)) foreign_.resize(std::size_t(threads_));
+            for (auto& f : foreign_) f.clear();
+        }
+        std::array<double, 256> part_e{};
+        std::array<std::size_t, 256> part_n{};
+        const int nt = std::min(threads_, 256);
+#pragma omp parallel num_threads(nt) if (!direct)
+        {
+#ifdef _OPENMP
+            const int tid = omp_get_thread_num(), nth = omp_get_num_threads();
+#else
+            const int tid = 0, nth = 1;
+#endif
+            std::size_t begin = n * std::size_t(tid) / std::size_t(nth);
+            std::size_t end = n * std::size_t(tid + 1) / std::size_t(nth);
+            if (!direct) { // runs start at a new i, so that no two threads share an i
+                while (begin > 0 && begin < n && ci[begin] == ci[begin - 1]) ++begin;
+                while (end > 0 && end < n && ci[end] == ci[end - 1]) ++end;
+            }
+            const std::uint32_t owned_end =
+                direct || end >= n ? std::numeric_limits<std::uint32_t>::max() : ci[end];
+            std::vector<std::uint32_t>* foreign = direct ? nullptr : &foreign_[std::size_t(tid)];
+            lone_disc_range<R, Periodic>(begin, end, commit, dt, owned_end, foreign,
+                                         part_e[std::size_t(tid)], part_n[std::size_t(tid)]);
+        }
+        Vec2* force = a_.body_force.data();
+        double* torque = a_.body_torque.data();
+        const std::uint32_t* cj = L.j.data();
+        const Vec2* out_force = pair_force_.data() + L.offset;
+        const double* out_torque_j = pair_torque_j_.data() + L.offset;
+        if (!direct)
+            for (const auto& list : foreign_)
+                for (const std::uint32_t k : list) {
+                    force[cj[k]] -= out_force[k];
+                    torque[cj[k]] += out_torque_j[k];
+                }
+        double e = 0.0;
+        std::size_t active = 0;
+        for (int t = 0; t < nt; ++t) {
+            e += part_e[std::size_t(t)];
+            active += part_n[std::size_t(t)];
+        }
+        L.active = active;
+        if (commit) L.dissipated += e;
+        return e;
+    }
+
+    /// Pairs [begin, end) of rule R for evaluate_lone_disc_pairs, outside the OpenMP region:
+    /// GCC 12 leaves an `omp simd` loop scalar inside an outlined parallel body. `foreign`
+    /// null: one thread, every body summed here; else pairs whose j is at or beyond owned_end
+    /// leave j's share in the slot and are listed.
+    template <std::size_t R, bool Periodic>
+    void lone_disc_range(std::size_t begin, std::size_t end, bool commit, double dt,
+                         std::uint32_t owned_end, std::vector<std::uint32_t>* foreign,
+                         double& energy, std::size_t& contacts) {
+        using Law = law_t<R>;
+        using State = typename Law::State;
+        auto& L = std::get<R>(lists_);
+        const auto P = L.params;
+        const std::uint32_t* ci = L.i.data();
+        const std::uint32_t* cj = L.j.data();
+        const double* meff = L.effective_mass.data();
+        const State* state = L.state.data();
+        Vec2* out_force = pair_force_.data() + L.offset;
+        double* out_torque_i = pair_torque_i_.data() + L.offset;
+        double* out_torque_j = pair_torque_j_.data() + L.offset;
+        // A committing pass updates history in place (each lane reads its state, then writes).
+        State* const new_state = commit ? L.state.data() : L.next.data();
+        const Vec2* pos = a_.pebble_position.data();
+        const double* rad = a_.pebble_radius.data();
+        const Vec2* vel = a_.body_velocity.data();
+        const double* omega = a_.body_angular_velocity.data();
+        Vec2* force = a_.body_force.data();
+        double* torque = a_.body_torque.data();
+        const double thickness = a_.thickness;
+        const Vec2 box = a_.domain.size();
+        const std::uint8_t* image = L.image.data();
+        std::array<double, 9> shift_x{}, shift_y{};
+        for (int c = 0; c < 9; ++c) {
+            shift_x[std::size_t(c)] = (c % 3 - 1) * box.x;
+            shift_y[std::size_t(c)] = (c / 3 - 1) * box.y;
+        }
+        // Per block: (1) gather the pairs' relative geometry and motion into columns (scalar
+        // loads, with the periodic shift), (2) the law on the columns under `omp simd`, every
+        // branch a select, (3) sum the forces into the bodies.
+        constexpr std::size_t block = lane_block;
+        alignas(64) LaneColumns col;
+        const double *dx = col[c_dx], *dy = col[c_dy], *dvx = col[c_dvx], *dvy = col[c_dvy];
+        const double *wi = col[c_wi], *wj = col[c_wj], *r_i = col[c_ri], *r_j = col[c_rj];
+        alignas(64) double fx[block], fy[block], tq_i[block], tq_j[block];
+        double e = 0.0;
+        std::size_t active = 0;
+        for (std::size_t k0 = begin; k0 < end; k0 += block) {
+            const std::size_t m = std::min(block, end - k0);
+            gather_pair_columns<Periodic>(k0, m, ci, cj, image, pos, vel, omega, rad,
+                                          shift_x.data(), shift_y.data(), col);
+            const double* mk = meff + k0;
+            const State* sk = state + k0;
+            State* nk = new_state + k0;
+#pragma omp simd reduction(+ : e, active)
+            for (std::size_t q = 0; q < m; ++q) {
+                const double ri = r_i[q], rj = r_j[q];
+                const double lim = ri + rj + Law::reach(P, ri, rj);
+                const double dist2 = dx[q] * dx[q] + dy[q] * dy[q];
+                const bool touching = dist2 < lim * lim;
+                const bool apart = dist2 > 0.0;
+                const double dist = std::sqrt(dist2);
+                // 1/dist as dist/dist2: the division runs beside the root, not after it.
+                const double inv = dist * (1.0 / (apart ? dist2 : 1.0));
+                const double nx = apart ? dx[q] * inv : 1.0, ny = apart ? dy[q] * inv : 0.0;
+                const double overlap = ri + rj - dist;
+                const double li = ri - 0.5 * overlap, lj = rj - 0.5 * overlap;
+                ContactKinematics kin;
+                kin.overlap = overlap;
+                kin.overlap_rate = -(dvx[q] * nx + dvy[q] * ny);
+                // t = perp(n) = (-n_y, n_x); arms along n: omega x arm = omega l t.
+                kin.tangential_velocity = nx * dvy[q] - ny * dvx[q] - (wi[q] * li + wj[q] * lj);
+                kin.dt = dt;
+                kin.effective_mass = mk[q];
+                kin.radius_i = ri;
+                kin.radius_j = rj;
+                kin.thickness = thickness;
+                double de = 0.0;
+                if constexpr (HasStoredEnergy<Law>) {
+                    // A contact dropped with energy in its springs releases it (as in
+                    // evaluate_pairs; read before the lane overwrites the state).
+                    if (commit && !touching) de = Law::stored_energy(P, sk[q], kin);
+                }
+                const LaneResponse res = Law::evaluate_lane(P, sk[q], kin, touching, nk[q]);
+                const double fn = res.normal_force, ft = res.tangential_force;
+                fx[q] = -ft * ny - fn * nx;
+                fy[q] = ft * nx - fn * ny;
+                tq_i[q] = li * ft;
+                tq_j[q] = lj * ft;
+                e += de + res.dissipated;
+                active += touching ? 1 : 0;
+            }
+            for (std::size_t q = 0; q < m; ++q) {
+                const std::size_t k = k0 + q;
+                const std::uint32_t i = ci[k], j = cj[k];
+                const Vec2 f{fx[q], fy[q]};
+                out_force[k] = f;
+                force[i] += f;
+                torque[i] += tq_i[q];
+                if (!foreign) {
+                    force[j] -= f;
+                    torque[j] += tq_j[q];
+                    continue;
+                }
+                out_torque_i[k] = tq_i[q];
+                out_torque_j[k] = tq_j[q];
+                if (j < owned_end) {
+                    force[j] -= f;
+                    torque[j] += tq_j[q];
+                } else {
+                    foreign->push_back(std::uint32_t(k));
+                }
+            }
+        }
+        energy = e;
+        contacts = active;
     }
 
     /// Per-pair caches: effective masses from the current body masses (mass scaling changes

@@ -10,7 +10,12 @@
 //   stiffness(params)         the stiffest instantaneous path [N/m] (time step, servo gain),
 //   reach(params, r_i, r_j)   how far beyond touching the law acts [m] (0 for contact laws),
 //   validate(params)          throws input_error naming a bad parameter and its value.
-// Optionally: stored_energy(params, state, kinematics) [J] for energy balances.
+// Optionally: stored_energy(params, state, kinematics) [J] for energy balances, and
+//   evaluate_lane(params, state, kinematics, keep, next) -> LaneResponse
+//                             evaluate() for lone-disc force loops that run several contacts per
+//                             instruction (`omp simd`): no calls, loops or throws; writes the next
+//                             state into `next` field by field (fresh when !keep) and returns the
+//                             forces and dissipation (0 when !keep).
 #include <concepts>
 #include <type_traits>
 
@@ -46,6 +51,14 @@ struct ContactResponse {
     double dissipated = 0.0;       ///< energy dissipated this step [J], >= 0
 };
 
+/// evaluate_lane()'s answer: ContactResponse without the state, which the law stores itself. GCC
+/// 12 does not vectorize a loop that copies a State as a whole, only one that stores its fields.
+struct LaneResponse {
+    double normal_force = 0.0;     ///< [N]
+    double tangential_force = 0.0; ///< [N]
+    double dissipated = 0.0;       ///< [J]
+};
+
 namespace detail {
 template <class L>
 concept has_params_and_state = requires {
@@ -76,6 +89,13 @@ template <class L>
 concept HasStoredEnergy = ContactLaw<L> &&
     requires(const typename L::Params& p, const typename L::State& s, const ContactKinematics& k) {
     { L::stored_energy(p, s, k) } -> std::convertible_to<double>;
+};
+
+template <class L>
+concept HasLaneEvaluate = ContactLaw<L> &&
+    requires(const typename L::Params& p, const typename L::State& s, const ContactKinematics& k,
+             typename L::State& next) {
+    { L::evaluate_lane(p, s, k, true, next) } -> std::same_as<LaneResponse>;
 };
 
 /// Reads better than a wall of template errors when a law misses part of the concept.

@@ -107,6 +107,17 @@ struct Linear {
         return r;
     }
 
+    /// evaluate() for the vectorized lone-disc loop (concepts.hpp): every branch above is a
+    /// select there.
+    VISCODEM_ALWAYS_INLINE static LaneResponse evaluate_lane(const Params& p, const State& s,
+                                                             const ContactKinematics& k, bool keep,
+                                                             State& next) {
+        const ContactResponse<State> r = evaluate(p, s, k);
+        next.tangential_spring_force = keep ? r.state.tangential_spring_force : 0.0;
+        return {keep ? r.normal_force : 0.0, keep ? r.tangential_force : 0.0,
+                keep ? r.dissipated : 0.0};
+    }
+
     static double stored_energy(const Params& p, const State& s, const ContactKinematics& k) {
         if (k.overlap <= 0.0) return 0.0;
         double e = 0.5 * p.normal_stiffness * k.overlap * k.overlap;
