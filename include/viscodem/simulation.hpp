@@ -965,7 +965,6 @@ private:
         const double* meff = L.effective_mass.data();
         const State* state = L.state.data();
         Vec2* out_force = pair_force_.data() + L.offset;
-        double* out_torque_i = pair_torque_i_.data() + L.offset;
         double* out_torque_j = pair_torque_j_.data() + L.offset;
         // A committing pass updates history in place (each lane reads its state, then writes).
         State* const new_state = commit ? L.state.data() : L.next.data();
@@ -1050,12 +1049,11 @@ private:
                     torque[j] += tq_j[q];
                     continue;
                 }
-                out_torque_i[k] = tq_i[q];
-                out_torque_j[k] = tq_j[q];
                 if (j < owned_end) {
                     force[j] -= f;
                     torque[j] += tq_j[q];
-                } else {
+                } else { // torque slots are read only here, as with one thread
+                    out_torque_j[k] = tq_j[q];
                     foreign->push_back(std::uint32_t(k));
                 }
             }

@@ -56,8 +56,8 @@ struct CyclicOptions {
     double mass_scaling = 0.0;
     /// Platen mass [kg]; 0: a tenth of the scaled sample mass (at least 6 dt^2 K_c).
     double platen_mass = 0.0;
-    std::string history_csv; ///< time_s,stress_Pa,strain (compression positive); empty: none
-    std::string vtk_dir;     ///< VTK snapshots of the last cycle; empty: none
+    std::string history_csv{}; ///< time_s,stress_Pa,strain (compression positive); empty: none
+    std::string vtk_dir{};     ///< VTK snapshots of the last cycle; empty: none
     std::string vtk_prefix = "case";
     std::size_t vtk_snapshots = 8; ///< over the last cycle
 
