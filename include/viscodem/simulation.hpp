@@ -906,6 +906,7 @@ private:
         }
         std::array<double, 256> part_e{};
         std::array<std::size_t, 256> part_n{};
+        std::exception_ptr error;
         const int nt = std::min(threads_, 256);
 #pragma omp parallel num_threads(nt) if (!direct)
         {
@@ -923,9 +924,17 @@ private:
             const std::uint32_t owned_end =
                 direct || end >= n ? std::numeric_limits<std::uint32_t>::max() : ci[end];
             std::vector<std::uint32_t>* foreign = direct ? nullptr : &foreign_[std::size_t(tid)];
-            lone_disc_range<R, Periodic>(begin, end, commit, dt, owned_end, foreign,
-                                         part_e[std::size_t(tid)], part_n[std::size_t(tid)]);
+            // Laws with evaluate_lane do not throw, but a foreign list may fail to grow: an
+            // exception may not leave an OpenMP region.
+            try {
+                lone_disc_range<R, Periodic>(begin, end, commit, dt, owned_end, foreign,
+                                             part_e[std::size_t(tid)], part_n[std::size_t(tid)]);
+            } catch (...) {
+#pragma omp critical(viscodem_force_error)
+                if (!error) error = std::current_exception();
+            }
         }
+        if (error) std::rethrow_exception(error);
         Vec2* force = a_.body_force.data();
         double* torque = a_.body_torque.data();
         const std::uint32_t* cj = L.j.data();
