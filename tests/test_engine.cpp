@@ -385,12 +385,13 @@ TEST_CASE("the vectorized lone-disc force loop equals the scalar one to round-of
     // A periodic box of colliding, sliding and spinning discs: every branch of the law (apart,
     // sticking, slipping, clipped), pairs across the periodic edges, neighbour rebuilds.
     Assembly a;
-    a.domain = Domain::periodic({0.0, 0.0}, {0.05, 0.05});
+    // 64 x 64 discs: above the 4096 pair slots from which several threads split the loop.
+    a.domain = Domain::periodic({0.0, 0.0}, {0.08, 0.08});
     std::mt19937 rng(5);
     std::uniform_real_distribution<double> u(0.0, 1.0);
-    for (int i = 0; i < 40; ++i)
-        for (int j = 0; j < 40; ++j)
-            a.add_disc({.center = {(i + 0.5) * 0.05 / 40, (j + 0.5) * 0.05 / 40},
+    for (int i = 0; i < 64; ++i)
+        for (int j = 0; j < 64; ++j)
+            a.add_disc({.center = {(i + 0.5) * 0.08 / 64, (j + 0.5) * 0.08 / 64},
                         .radius = 0.56e-3 + 0.08e-3 * u(rng),
                         .density = 2650.0,
                         .velocity = {0.2 * (u(rng) - 0.5), 0.2 * (u(rng) - 0.5)},
@@ -405,6 +406,7 @@ TEST_CASE("the vectorized lone-disc force loop equals the scalar one to round-of
         const Settings settings{.time_step = 1e-5, .threads = threads, .log = nullptr};
         Simulation<Linear, VelocityVerlet> lanes(a, {p}, settings);
         Simulation<LinearScalarLoop, VelocityVerlet> scalar(a, {p}, settings);
+        REQUIRE(lanes.contacts<0>().i.size() > 4096);
         lanes.run(400);
         scalar.run(400);
         REQUIRE(lanes.neighbour_builds() == scalar.neighbour_builds());

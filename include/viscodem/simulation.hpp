@@ -37,6 +37,13 @@
 #include "viscodem/integrate/damping.hpp"
 #include "viscodem/integrate/leapfrog.hpp"
 
+/// GCC only (clang ignores it with a warning): keep the loops of a function scalar.
+#if defined(__GNUC__) && !defined(__clang__)
+#define VISCODEM_SCALAR_LOOP [[gnu::optimize("no-tree-vectorize")]]
+#else
+#define VISCODEM_SCALAR_LOOP
+#endif
+
 namespace viscodem {
 
 struct Settings {
@@ -379,8 +386,10 @@ public:
         double time = 0.0;
         std::size_t step = 0;
         EnergyLedger ledger{};
-        std::vector<Vec2> reference, wall_reference;        ///< at the last neighbour build
-        std::vector<ContactForce> pair_forces, wall_forces; ///< last evaluation, list order
+        std::vector<Vec2> reference, wall_reference; ///< at the last neighbour build
+        /// Last evaluation, list order. Forces always; the torque parts only where a gather
+        /// reads them (clumps on several threads): for lone discs they are not kept current.
+        std::vector<ContactForce> pair_forces, wall_forces;
         bool rebuild_requested = false;
     };
     Checkpoint checkpoint() const {
@@ -861,7 +870,7 @@ private:
     /// Pass (1) of evaluate_lone_disc_pairs. Kept scalar: vectorized, it becomes gather
     /// instructions, which on the machine measured (AMD Zen 5) are slower than scalar loads.
     template <bool Periodic>
-    [[gnu::optimize("no-tree-vectorize")]] static void
+    VISCODEM_SCALAR_LOOP static void
     gather_pair_columns(std::size_t k0, std::size_t m, const std::uint32_t* ci,
                         const std::uint32_t* cj, const std::uint8_t* image, const Vec2* pos,
                         const Vec2* vel, const double* omega, const double* rad,

@@ -15,7 +15,10 @@
 //                             evaluate() for lone-disc force loops that run several contacts per
 //                             instruction (`omp simd`): no calls, loops or throws; writes the next
 //                             state into `next` field by field (fresh when !keep) and returns the
-//                             forces and dissipation (0 when !keep).
+//                             forces and dissipation (0 when !keep). The engine books
+//                             stored_energy() of every pair beyond reach on a commit, so a lane
+//                             law's stored_energy must be 0 for a fresh state. A law derived
+//                             from one with evaluate_lane inherits it: override both or neither.
 #include <concepts>
 #include <type_traits>
 
