@@ -403,7 +403,9 @@ TEST_CASE("the vectorized lone-disc force loop equals the scalar one to round-of
                            .tangential_damping_ratio = 0.1};
     for (int threads : {1, 2}) {
         CAPTURE(threads);
-        const Settings settings{.time_step = 1e-5, .threads = threads, .log = nullptr};
+        // The blocked loop is on by default only where it pays (AVX-512); tested everywhere.
+        Settings settings{.time_step = 1e-5, .threads = threads, .log = nullptr};
+        settings.lane_loop = true;
         Simulation<Linear, VelocityVerlet> lanes(a, {p}, settings);
         Simulation<LinearScalarLoop, VelocityVerlet> scalar(a, {p}, settings);
         REQUIRE(lanes.contacts<0>().i.size() > 4096);

@@ -63,6 +63,16 @@ struct Settings {
     /// removes is booked (EnergyLedger::mass_rescaling). 0: masses stay; a rebuild that finds
     /// the time step above critical stops the run.
     double mass_rescaling_safety = 0.0;
+    /// Lone discs, laws with evaluate_lane (Linear): the force loop in blocks, the law several
+    /// contacts per instruction. Faster only with AVX-512 (measured on AMD Zen 5: 26 % faster
+    /// with -march=native, 10-15 % slower with AVX2 or the x86-64 baseline), hence the default.
+    bool lane_loop = lane_loop_pays;
+
+#if defined(__AVX512F__)
+    static constexpr bool lane_loop_pays = true;
+#else
+    static constexpr bool lane_loop_pays = false;
+#endif
 };
 
 /// Work and dissipation totals since construction [J].
@@ -269,7 +279,7 @@ public:
         for_each_rule([&](auto r) {
             constexpr std::size_t R = decltype(r)::value;
             if constexpr (HasLaneEvaluate<law_t<R>>) {
-                if (single) {
+                if (single && settings_.lane_loop) {
                     dissipated += periodic ? evaluate_lone_disc_pairs<R, true>(commit, dt)
                                            : evaluate_lone_disc_pairs<R, false>(commit, dt);
                     return;
