@@ -17,6 +17,26 @@ using namespace viscodem;
 
 namespace {
 
+/// per_side^2 discs on a square lattice in a periodic box of side `box` [m], radii uniform in
+/// [r_min, r_min + r_spread), velocities uniform in +-v_max / 2, spins in +-spin_max / 2 (no
+/// draw when 0, so that the random sequence stays that of a run without spins).
+Assembly periodic_disc_lattice(int per_side, double box, double r_min, double r_spread,
+                               double v_max, double spin_max, unsigned seed) {
+    Assembly a;
+    a.domain = Domain::periodic({0.0, 0.0}, {box, box});
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    const double pitch = box / per_side;
+    for (int i = 0; i < per_side; ++i)
+        for (int j = 0; j < per_side; ++j)
+            a.add_disc({.center = {(i + 0.5) * pitch, (j + 0.5) * pitch},
+                        .radius = r_min + r_spread * u(rng),
+                        .density = 2650.0,
+                        .velocity = {v_max * (u(rng) - 0.5), v_max * (u(rng) - 0.5)},
+                        .angular_velocity = spin_max > 0.0 ? spin_max * (u(rng) - 0.5) : 0.0});
+    return a;
+}
+
 Vec2 momentum(const Assembly& a) {
     Vec2 p{};
     for (std::size_t b = 0; b < a.body_count(); ++b) p += a.body_mass[b] * a.body_velocity[b];
@@ -170,19 +190,7 @@ TEST_CASE("a sticking tangential spring keeps its force across forced rebuilds")
 }
 
 TEST_CASE("threaded runs agree with serial ones within round-off; repeated runs are identical") {
-    const auto make = [] {
-        Assembly a;
-        a.domain = Domain::periodic({0.0, 0.0}, {0.08, 0.08});
-        std::mt19937 rng(11);
-        std::uniform_real_distribution<double> u(0.0, 1.0);
-        for (int i = 0; i < 60; ++i)
-            for (int j = 0; j < 60; ++j)
-                a.add_disc({.center = {(i + 0.5) * 0.08 / 60, (j + 0.5) * 0.08 / 60},
-                            .radius = 0.6e-3 + 0.1e-3 * u(rng),
-                            .density = 2650.0,
-                            .velocity = {0.05 * (u(rng) - 0.5), 0.05 * (u(rng) - 0.5)}});
-        return a;
-    };
+    const auto make = [] { return periodic_disc_lattice(60, 0.08, 0.6e-3, 0.1e-3, 0.05, 0.0, 11); };
     const Linear::Params p{.normal_stiffness = 1e5,
                            .tangential_stiffness = 3e4,
                            .friction = 0.5,
@@ -384,18 +392,8 @@ static_assert(HasLaneEvaluate<Linear> && !HasLaneEvaluate<LinearScalarLoop>);
 TEST_CASE("the vectorized lone-disc force loop equals the scalar one to round-off") {
     // A periodic box of colliding, sliding and spinning discs: every branch of the law (apart,
     // sticking, slipping, clipped), pairs across the periodic edges, neighbour rebuilds.
-    Assembly a;
     // 64 x 64 discs: above the 4096 pair slots from which several threads split the loop.
-    a.domain = Domain::periodic({0.0, 0.0}, {0.08, 0.08});
-    std::mt19937 rng(5);
-    std::uniform_real_distribution<double> u(0.0, 1.0);
-    for (int i = 0; i < 64; ++i)
-        for (int j = 0; j < 64; ++j)
-            a.add_disc({.center = {(i + 0.5) * 0.08 / 64, (j + 0.5) * 0.08 / 64},
-                        .radius = 0.56e-3 + 0.08e-3 * u(rng),
-                        .density = 2650.0,
-                        .velocity = {0.2 * (u(rng) - 0.5), 0.2 * (u(rng) - 0.5)},
-                        .angular_velocity = 50.0 * (u(rng) - 0.5)});
+    const Assembly a = periodic_disc_lattice(64, 0.08, 0.56e-3, 0.08e-3, 0.2, 50.0, 5);
     const Linear::Params p{.normal_stiffness = 1e5,
                            .tangential_stiffness = 3e4,
                            .friction = 0.3,

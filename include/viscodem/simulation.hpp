@@ -65,7 +65,8 @@ struct Settings {
     double mass_rescaling_safety = 0.0;
     /// Lone discs, laws with evaluate_lane (Linear): the force loop in blocks, the law several
     /// contacts per instruction. Faster only with AVX-512 (measured on AMD Zen 5: 26 % faster
-    /// with -march=native, 10-15 % slower with AVX2 or the x86-64 baseline), hence the default.
+    /// with -march=native, 8-14 % slower on the x86-64 baseline, 11-38 % with AVX2), hence the
+    /// default.
     bool lane_loop = lane_loop_pays;
 
 #if defined(__AVX512F__)
@@ -696,7 +697,6 @@ private:
         using State = typename Law::State;
         auto& L = std::get<R>(lists_);
         const auto P = L.params;
-        const std::size_t n = L.i.size();
         const std::uint32_t* ci = L.i.data();
         const std::uint32_t* cj = L.j.data();
         const double* meff = L.effective_mass.data();
@@ -716,10 +716,8 @@ private:
         const Vec2* vel = a_.body_velocity.data();
         const double* omega = a_.body_angular_velocity.data();
         const double thickness = a_.thickness;
-        const Vec2 box = a_.domain.size();
         const std::uint8_t* image = L.image.data();
-        std::array<Vec2, 9> shift{};
-        for (int c = 0; c < 9; ++c) shift[c] = {(c % 3 - 1) * box.x, (c / 3 - 1) * box.y};
+        const std::array<Vec2, 9> shift = image_shifts();
         // One thread: accumulate body loads in the loop itself (no gather pass). Several, lone
         // discs: each thread owns the bodies i of its run of pairs (pairs are sorted by i) and
         // accumulates into them directly; the few pairs whose j lies beyond its bodies leave j's
@@ -727,36 +725,14 @@ private:
         // its own slot, and gather() sums the slots per body.
         const bool direct = direct_accumulation_;
         const bool owned = Single && !direct;
-        if (owned) {
-            if (foreign_.size() < std::size_t(threads_)) foreign_.resize(std::size_t(threads_));
-            for (auto& f : foreign_) f.clear();
-        }
         Vec2* force = a_.body_force.data();
         double* torque = a_.body_torque.data();
-        std::array<double, 256> part_e{};
-        std::array<std::size_t, 256> part_n{};
-        std::exception_ptr error;
-        const int nt = std::min(threads_, 256);
-#pragma omp parallel num_threads(nt) if (!direct)
-        {
-#ifdef _OPENMP
-            const int tid = omp_get_thread_num(), nth = omp_get_num_threads();
-#else
-            const int tid = 0, nth = 1;
-#endif
-            std::size_t begin = n * std::size_t(tid) / std::size_t(nth);
-            std::size_t end = n * std::size_t(tid + 1) / std::size_t(nth);
-            if (owned) { // runs start at a new i, so that no two threads share an i
-                while (begin > 0 && begin < n && ci[begin] == ci[begin - 1]) ++begin;
-                while (end > 0 && end < n && ci[end] == ci[end - 1]) ++end;
-            }
-            const std::uint32_t owned_end =
-                end < n ? ci[end] : std::numeric_limits<std::uint32_t>::max();
-            std::vector<std::uint32_t>* foreign = owned ? &foreign_[std::size_t(tid)] : nullptr;
-            double e = 0.0;
-            std::size_t active = 0;
-            // An exception may not leave an OpenMP region: keep the first, rethrow after it.
-            try {
+        return run_pair_ranges(
+            L, direct, owned, commit,
+            [&](std::size_t begin, std::size_t end, std::uint32_t owned_end,
+                std::vector<std::uint32_t>* foreign, double& energy, std::size_t& contacts) {
+                double e = 0.0;
+                std::size_t active = 0;
                 for (std::size_t k = begin; k < end; ++k) {
                     const std::uint32_t i = ci[k], j = cj[k];
                     Vec2 d = pos[j] - pos[i];
@@ -846,25 +822,80 @@ private:
                     e += res.dissipated;
                     ++active;
                 }
+                energy = e;
+                contacts = active;
+            });
+    }
+
+    /// Shift of each periodic image, indexed as ContactList::image ((ix + 1) + 3 (iy + 1));
+    /// image 4, the pair's own cell, is 0.
+    std::array<Vec2, 9> image_shifts() const {
+        const Vec2 box = a_.domain.size();
+        std::array<Vec2, 9> shift{};
+        for (int c = 0; c < 9; ++c)
+            shift[std::size_t(c)] = {(c % 3 - 1) * box.x, (c / 3 - 1) * box.y};
+        return shift;
+    }
+
+    /// The thread split both pair loops share. Each thread takes a contiguous run of rule R's
+    /// pairs (one thread when direct) and calls range(begin, end, owned_end, foreign, energy,
+    /// contacts). Owned: runs start at a new i, so that a thread owns the bodies i of its run;
+    /// foreign is its list for pairs whose j lies at or beyond owned_end (j's share left in the
+    /// slot), applied here after the region in thread order; null otherwise. Then the active
+    /// count and, committing, the dissipation are booked. Returns the energy dissipated.
+    template <class List, class Range>
+    double run_pair_ranges(List& L, bool direct, bool owned, bool commit, Range&& range) {
+        const std::size_t n = L.i.size();
+        const std::uint32_t* ci = L.i.data();
+        if (owned) {
+            if (foreign_.size() < std::size_t(threads_)) foreign_.resize(std::size_t(threads_));
+            for (auto& f : foreign_) f.clear();
+        }
+        std::array<double, 256> part_e{};
+        std::array<std::size_t, 256> part_n{};
+        std::exception_ptr error;
+        const int nt = std::min(threads_, 256);
+#pragma omp parallel num_threads(nt) if (!direct)
+        {
+#ifdef _OPENMP
+            const int tid = omp_get_thread_num(), nth = omp_get_num_threads();
+#else
+            const int tid = 0, nth = 1;
+#endif
+            std::size_t begin = n * std::size_t(tid) / std::size_t(nth);
+            std::size_t end = n * std::size_t(tid + 1) / std::size_t(nth);
+            if (owned) {
+                while (begin > 0 && begin < n && ci[begin] == ci[begin - 1]) ++begin;
+                while (end > 0 && end < n && ci[end] == ci[end - 1]) ++end;
+            }
+            const std::uint32_t owned_end =
+                end < n ? ci[end] : std::numeric_limits<std::uint32_t>::max();
+            std::vector<std::uint32_t>* foreign = owned ? &foreign_[std::size_t(tid)] : nullptr;
+            // An exception may not leave an OpenMP region: keep the first, rethrow after it.
+            try {
+                range(begin, end, owned_end, foreign, part_e[std::size_t(tid)],
+                      part_n[std::size_t(tid)]);
             } catch (...) {
 #pragma omp critical(viscodem_force_error)
                 if (!error) error = std::current_exception();
             }
-            part_e[tid] = e;
-            part_n[tid] = active;
         }
         if (error) std::rethrow_exception(error);
-        if (owned)
+        if (owned) {
+            const std::uint32_t* cj = L.j.data();
+            const Vec2* out_force = pair_force_.data() + L.offset;
+            const double* out_torque_j = pair_torque_j_.data() + L.offset;
             for (const auto& list : foreign_)
                 for (const std::uint32_t k : list) {
-                    force[cj[k]] -= out_force[k];
-                    torque[cj[k]] += out_torque_j[k];
+                    a_.body_force[cj[k]] -= out_force[k];
+                    a_.body_torque[cj[k]] += out_torque_j[k];
                 }
+        }
         double e = 0.0;
         std::size_t active = 0;
         for (int t = 0; t < nt; ++t) {
-            e += part_e[t];
-            active += part_n[t];
+            e += part_e[std::size_t(t)];
+            active += part_n[std::size_t(t)];
         }
         L.active = active;
         if (commit) L.dissipated += e;
@@ -883,16 +914,16 @@ private:
     VISCODEM_SCALAR_LOOP static void
     gather_pair_columns(std::size_t k0, std::size_t m, const std::uint32_t* ci,
                         const std::uint32_t* cj, const std::uint8_t* image, const Vec2* pos,
-                        const Vec2* vel, const double* omega, const double* rad,
-                        const double* shift_x, const double* shift_y, LaneColumns& col) {
+                        const Vec2* vel, const double* omega, const double* rad, const Vec2* shift,
+                        LaneColumns& col) {
         for (std::size_t q = 0; q < m; ++q) {
             const std::size_t k = k0 + q;
             const std::uint32_t i = ci[k], j = cj[k];
             double ddx = pos[j].x - pos[i].x, ddy = pos[j].y - pos[i].y;
             if constexpr (Periodic) {
                 if (image[k] != 4) { // few pairs straddle the box
-                    ddx -= shift_x[image[k]];
-                    ddy -= shift_y[image[k]];
+                    ddx -= shift[image[k]].x;
+                    ddy -= shift[image[k]].y;
                 }
             }
             col[c_dx][q] = ddx;
@@ -915,65 +946,14 @@ private:
     /// its run of pairs.
     template <std::size_t R, bool Periodic>
     double evaluate_lone_disc_pairs(bool commit, double dt) {
-        auto& L = std::get<R>(lists_);
-        const std::size_t n = L.i.size();
-        const std::uint32_t* ci = L.i.data();
         const bool direct = direct_accumulation_;
-        if (!direct) {
-            if (foreign_.size() < std::size_t(threads_)) foreign_.resize(std::size_t(threads_));
-            for (auto& f : foreign_) f.clear();
-        }
-        std::array<double, 256> part_e{};
-        std::array<std::size_t, 256> part_n{};
-        std::exception_ptr error;
-        const int nt = std::min(threads_, 256);
-#pragma omp parallel num_threads(nt) if (!direct)
-        {
-#ifdef _OPENMP
-            const int tid = omp_get_thread_num(), nth = omp_get_num_threads();
-#else
-            const int tid = 0, nth = 1;
-#endif
-            std::size_t begin = n * std::size_t(tid) / std::size_t(nth);
-            std::size_t end = n * std::size_t(tid + 1) / std::size_t(nth);
-            if (!direct) { // runs start at a new i, so that no two threads share an i
-                while (begin > 0 && begin < n && ci[begin] == ci[begin - 1]) ++begin;
-                while (end > 0 && end < n && ci[end] == ci[end - 1]) ++end;
-            }
-            const std::uint32_t owned_end =
-                direct || end >= n ? std::numeric_limits<std::uint32_t>::max() : ci[end];
-            std::vector<std::uint32_t>* foreign = direct ? nullptr : &foreign_[std::size_t(tid)];
-            // Laws with evaluate_lane do not throw, but a foreign list may fail to grow: an
-            // exception may not leave an OpenMP region.
-            try {
-                lone_disc_range<R, Periodic>(begin, end, commit, dt, owned_end, foreign,
-                                             part_e[std::size_t(tid)], part_n[std::size_t(tid)]);
-            } catch (...) {
-#pragma omp critical(viscodem_force_error)
-                if (!error) error = std::current_exception();
-            }
-        }
-        if (error) std::rethrow_exception(error);
-        Vec2* force = a_.body_force.data();
-        double* torque = a_.body_torque.data();
-        const std::uint32_t* cj = L.j.data();
-        const Vec2* out_force = pair_force_.data() + L.offset;
-        const double* out_torque_j = pair_torque_j_.data() + L.offset;
-        if (!direct)
-            for (const auto& list : foreign_)
-                for (const std::uint32_t k : list) {
-                    force[cj[k]] -= out_force[k];
-                    torque[cj[k]] += out_torque_j[k];
-                }
-        double e = 0.0;
-        std::size_t active = 0;
-        for (int t = 0; t < nt; ++t) {
-            e += part_e[std::size_t(t)];
-            active += part_n[std::size_t(t)];
-        }
-        L.active = active;
-        if (commit) L.dissipated += e;
-        return e;
+        return run_pair_ranges(std::get<R>(lists_), direct, !direct, commit,
+                               [&](std::size_t begin, std::size_t end, std::uint32_t owned_end,
+                                   std::vector<std::uint32_t>* foreign, double& energy,
+                                   std::size_t& contacts) {
+                                   lone_disc_range<R, Periodic>(begin, end, commit, dt, owned_end,
+                                                                foreign, energy, contacts);
+                               });
     }
 
     /// Pairs [begin, end) of rule R for evaluate_lone_disc_pairs, outside the OpenMP region:
@@ -1003,13 +983,8 @@ private:
         Vec2* force = a_.body_force.data();
         double* torque = a_.body_torque.data();
         const double thickness = a_.thickness;
-        const Vec2 box = a_.domain.size();
         const std::uint8_t* image = L.image.data();
-        std::array<double, 9> shift_x{}, shift_y{};
-        for (int c = 0; c < 9; ++c) {
-            shift_x[std::size_t(c)] = (c % 3 - 1) * box.x;
-            shift_y[std::size_t(c)] = (c / 3 - 1) * box.y;
-        }
+        const std::array<Vec2, 9> shift = image_shifts();
         // Per block: (1) gather the pairs' relative geometry and motion into columns (scalar
         // loads, with the periodic shift), (2) the law on the columns under `omp simd`, every
         // branch a select, (3) sum the forces into the bodies.
@@ -1022,8 +997,8 @@ private:
         std::size_t active = 0;
         for (std::size_t k0 = begin; k0 < end; k0 += block) {
             const std::size_t m = std::min(block, end - k0);
-            gather_pair_columns<Periodic>(k0, m, ci, cj, image, pos, vel, omega, rad,
-                                          shift_x.data(), shift_y.data(), col);
+            gather_pair_columns<Periodic>(k0, m, ci, cj, image, pos, vel, omega, rad, shift.data(),
+                                          col);
             const double* mk = meff + k0;
             const State* sk = state + k0;
             State* nk = new_state + k0;
