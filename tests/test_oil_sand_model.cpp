@@ -101,6 +101,78 @@ TEST_CASE("the quick sample consolidates to the target at -30 and 10 degC") {
     }
 }
 
+TEST_CASE("a sample from the sieve curve: one connected body of clumps, the curve's sizes and "
+          "the target fractions; it consolidates at -30 degC") {
+    Config cfg = Config::parse("psd_csv = 'athabasca_psd.csv'\n"
+                               "dsr_csv = 'bitumen_dsr.csv'\n"
+                               "temperature_C = -30\n"
+                               "[psd]\ngrains = 40\n",
+                               "psd test config");
+    const RunConfig rc = read_run_config(cfg, data);
+    const OilSandSample s = build_sample(rc);
+    const Assembly& a = s.assembly;
+    CHECK(s.source == "sieve curve");
+    REQUIRE(s.clumps >= 30);
+    // Grains are clumps of the random outlines (grain_shapes.hpp), not discs.
+    std::size_t multi = 0;
+    for (std::size_t b = 0; b < s.clumps; ++b) multi += a.body_pebble_count[b] > 1;
+    CHECK(multi >= s.clumps * 9 / 10);
+    // One connected body: every grain, and all but a stray bitumen disc or two, reach each
+    // other through touching pebbles. (A loose lattice of bitumen discs beside the grains once
+    // left 440 islands in 2500 bodies: consolidation at -30 degC blew up.)
+    std::vector<std::size_t> root(a.body_count());
+    for (std::size_t b = 0; b < root.size(); ++b) root[b] = b;
+    const auto find = [&](std::size_t x) {
+        while (root[x] != x) x = root[x] = root[root[x]];
+        return x;
+    };
+    for (std::size_t i = 0; i < a.pebble_count(); ++i)
+        for (std::size_t j = i + 1; j < a.pebble_count(); ++j)
+            if (a.pebble_body[i] != a.pebble_body[j] &&
+                norm(a.pebble_position[i] - a.pebble_position[j]) <
+                    a.pebble_radius[i] + a.pebble_radius[j])
+                root[find(a.pebble_body[i])] = find(a.pebble_body[j]);
+    std::size_t apart = 0, grains_apart = 0;
+    for (std::size_t b = 0; b < root.size(); ++b)
+        if (find(b) != find(0)) {
+            ++apart;
+            grains_apart += b < s.clumps;
+        }
+    MESSAGE(apart, " of ", root.size(), " bodies apart from the rest");
+    CHECK(grains_apart == 0);
+    CHECK(apart <= root.size() / 100); // a stray bitumen disc beside an air pocket
+    // The drawn phase map has the PHYSICS.md 9 fractions: quartz as packed, then water, air and
+    // bitumen by pixel count (within a film's worth of pixels for water).
+    const PsdSampleOptions& o = rc.psd;
+    MESSAGE("PSD sample: ", s.clumps, " grains, ", s.discs, " bitumen discs, fractions q ",
+            s.input_fractions.quartz, " b ", s.input_fractions.bitumen, " w ",
+            s.input_fractions.water, " a ", s.input_fractions.air);
+    CHECK(std::fabs(s.input_fractions.quartz - o.quartz_fraction) <= 0.02);
+    CHECK(std::fabs(s.input_fractions.water - o.water_fraction) <= 0.01);
+    CHECK(std::fabs(s.input_fractions.air -
+                    (1.0 - o.quartz_fraction - o.bitumen_fraction - o.water_fraction)) <= 0.002);
+    CHECK(std::fabs(s.input_fractions.bitumen - o.bitumen_fraction) <= 0.03);
+    CHECK(s.water_pebbles > 0);
+    CHECK(s.candidate_bridges > 0);
+
+    const BitumenCalibration cal = calibrate_bitumen(rc.model);
+    const ConsolidationResult r = consolidate(s, rc.model, cal, rc.consolidation);
+    const double target = rc.consolidation.target_stress;
+    MESSAGE("PSD sample at -30 degC: ", r.steps, " steps, walls ", r.wall_stress.bottom, " ",
+            r.wall_stress.right, " ", r.wall_stress.top, " ", r.wall_stress.left, " Pa, contacts ",
+            r.contact_stress_tensor.mean(), " Pa, peak ", r.max_wall_stress, " Pa, ",
+            r.wall_seconds, " s");
+    CHECK(r.converged);
+    for (double w :
+         {r.wall_stress.bottom, r.wall_stress.right, r.wall_stress.top, r.wall_stress.left})
+        CHECK(std::fabs(w - target) <= 0.005 * target);
+    // Love-Weber average of the contacts against the walls: it was 3-11 % off while grains
+    // rattled against the walls (before the sample was cut from inside its packing).
+    CHECK(std::fabs(r.contact_stress_tensor.mean() - r.wall_stress.mean()) <=
+          0.02 * r.wall_stress.mean());
+    CHECK(r.max_wall_stress <= 1.05 * target);
+}
+
 TEST_CASE("every rule the quick sample produces has contacts, as its geometry says") {
     // Quartz-quartz (dry) contacts need two quartz pebbles of different grains touching: in the
     // SYNTHETIC micrograph every grain is coated by bitumen or water, and the quick crop has none
@@ -216,4 +288,14 @@ TEST_CASE("bad parameters and configs are refused with named errors") {
     CHECK_THROWS_WITH_AS(read("psd_csv = 'athabasca_psd.csv'\ndsr_csv = 'bitumen_dsr.csv'\n"
                               "[quartz]\nnormal_stiffness_N_per_m = -4e9\n"),
                          Contains("quartz normal_stiffness"), input_error);
+    CHECK_THROWS_WITH_AS(read("psd_csv = 'athabasca_psd.csv'\ndsr_csv = 'bitumen_dsr.csv'\n"
+                              "[psd]\nshapes = -2\n"),
+                         Contains("psd.shapes must be >= 0 (0: round grains), got -2"),
+                         input_error);
+    CHECK_THROWS_WITH_AS(read("psd_csv = 'athabasca_psd.csv'\ndsr_csv = 'bitumen_dsr.csv'\n"
+                              "[psd]\ngrain_aspect_min = 0.9\ngrain_aspect_max = 0.7\n"),
+                         Contains("aspect_min <= aspect_max"), input_error);
+    CHECK_THROWS_WITH_AS(read("psd_csv = 'athabasca_psd.csv'\ndsr_csv = 'bitumen_dsr.csv'\n"
+                              "[psd]\npixel_size_m = 0\n"),
+                         Contains("psd pixel_size [m]"), input_error);
 }

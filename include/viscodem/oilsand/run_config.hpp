@@ -120,6 +120,19 @@ inline RunConfig read_run_config(Config& cfg, const std::filesystem::path& base)
     r.psd.grains = std::size_t(ps.get_or("grains", std::int64_t(r.psd.grains)));
     r.psd.seed = std::uint64_t(ps.get_or("seed", std::int64_t(r.psd.seed)));
     r.psd.aspect = ps.get_or("aspect", r.psd.aspect);
+    r.psd.pixel_size = ps.get_or("pixel_size_m", r.psd.pixel_size);
+    r.psd.water_film_px = ps.get_or("water_film_px", r.psd.water_film_px);
+    GrainShapeOptions& gs = r.psd.shapes;
+    const std::int64_t shapes = ps.get_or("shapes", std::int64_t(gs.count));
+    if (shapes < 0)
+        throw input_error(detail::concat(
+            cfg.where(), ": psd.shapes must be >= 0 (0: round grains), got ", shapes));
+    gs.count = std::size_t(shapes);
+    gs.aspect_min = ps.get_or("grain_aspect_min", gs.aspect_min);
+    gs.aspect_max = ps.get_or("grain_aspect_max", gs.aspect_max);
+    gs.roughness = ps.get_or("grain_roughness", gs.roughness);
+    gs.max_pebbles = int(ps.get_or("grain_max_pebbles", std::int64_t(gs.max_pebbles)));
+    gs.seed = std::uint64_t(ps.get_or("shape_seed", std::int64_t(gs.seed)));
     cfg.finish();
 
     m.validate();
@@ -134,7 +147,11 @@ inline RunConfig read_run_config(Config& cfg, const std::filesystem::path& base)
 
 /// The sample the config names.
 inline OilSandSample build_sample(const RunConfig& r) {
-    if (!r.psd_csv.empty()) return sample_from_psd(read_sieve_csv(r.psd_csv), r.model, r.psd);
+    if (!r.psd_csv.empty()) {
+        MicrographOptions o = r.micrograph;
+        o.bitumen_radius_px = r.model.bitumen_disc_radius / r.psd.pixel_size;
+        return sample_from_psd(read_sieve_csv(r.psd_csv), r.model, r.psd, o);
+    }
     MicrographInfo info;
     if (!r.meta_json.empty()) info = read_micrograph_json(r.meta_json);
     info.image = r.image_png;

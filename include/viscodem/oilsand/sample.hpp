@@ -5,17 +5,22 @@
 // water region wets is marked phase::water (it keeps the quartz density: its clump's mass is
 // computed before). Water volume = water pixel area x t.
 //
-// Sieve curve (sample/psd.hpp, pack.hpp), PHYSICS.md section 9 volume fractions (quartz 0.650,
-// bitumen 0.297, water 0.045, air 0.008 for 14.5 % bitumen and 2.2 % water by mass):
-//   1. quartz discs with the curve's sizes (fines cut) packed by radius expansion to porosity
-//      1 - 0.650;
-//   2. bitumen discs of the chosen radius on a hexagonal lattice in the pores, then smaller discs
-//      (0.7, 0.5, 0.3 of it) in what is left, every overlap within max_overlap of the smaller
-//      radius, until the bitumen area is 0.297 of the box or no room is left;
-//   3. water: quartz discs are marked water in a seeded random order until their perimeter is
-//      the water's share of the pore fluid, 0.045 / (0.045 + 0.297) = 13 %, of the quartz
-//      perimeter (ASSUMED: water as films on that share of the grain surface; Takamura 1982 has
-//      10-15 % of the pore space as connate water). Water volume = 0.045 x box area x t.
+// Sieve curve (sample/psd.hpp, pack.hpp, grain_shapes.hpp): a micrograph drawn from a packing,
+// so that both routes share one path from phase map to particles. PHYSICS.md section 9 volume
+// fractions (quartz 0.650, bitumen 0.297, water 0.045, air 0.008 for 14.5 % bitumen and 2.2 %
+// water by mass):
+//   1. grain sizes by mass from the curve (fines cut), each grain a clump of one of `shapes.count`
+//      random outlines (0: discs), packed by radius expansion;
+//   2. the packing drawn as a phase map and grain-label map at pixel_size; the window kept is
+//      half a median grain in from the packing's walls (grains cut there, as a micrograph crop
+//      cuts them), and the packing's porosity is corrected until the window holds 0.650 quartz;
+//   3. pore pixels: water films (water_film_px thick) on grains taken in a seeded random order
+//      until 0.045 of the window is water (ASSUMED: water as films on the grains it wets;
+//      Takamura 1982 has 10-15 % of the pore space as connate water), then air where the pore is
+//      widest (0.008), bitumen in the rest;
+//   4. that map goes through the micrograph route above (MicrographOptions: pebble and
+//      bitumen-disc resolution in pixels). A lattice of bitumen discs placed beside the packed
+//      grains instead left the bitumen in hundreds of islands, which the walls rattled against.
 // In both, the bridge volume per bridge is set later, when the bridges are counted
 // (consolidate.hpp): V_b = water volume / number of bridges (PHYSICS.md 7.4).
 #include <algorithm>
@@ -29,6 +34,7 @@
 #include "viscodem/core/assembly.hpp"
 #include "viscodem/core/error.hpp"
 #include "viscodem/oilsand/model.hpp"
+#include "viscodem/sample/grain_shapes.hpp"
 #include "viscodem/sample/image.hpp"
 #include "viscodem/sample/pack.hpp"
 #include "viscodem/sample/psd.hpp"
@@ -88,11 +94,14 @@ inline OilSandSample sample_from_image(const MicrographInfo& info, const Microgr
 }
 
 struct PsdSampleOptions {
-    std::size_t grains = 300;    ///< about this many quartz discs
+    std::size_t grains = 300;    ///< about this many quartz grains
     double fines_cut = 0.075e-3; ///< [m] left out (PHYSICS.md 9)
     double quartz_fraction = 0.650, bitumen_fraction = 0.297, water_fraction = 0.045;
-    double max_overlap = 0.2; ///< of the smaller radius, bitumen discs
-    double aspect = 0.75;     ///< box height / width
+    double aspect = 0.75; ///< box height / width
+    /// Grain outlines (grain_shapes.hpp); shapes.count = 0: round grains (one disc each).
+    GrainShapeOptions shapes;
+    double pixel_size = 4e-6;   ///< [m] of the phase map the packing is drawn into
+    double water_film_px = 2.0; ///< thickness of the water films on wetted grains [px]
     std::uint64_t seed = 1;
 
     void validate() const {
@@ -103,96 +112,187 @@ struct PsdSampleOptions {
         require_non_negative("psd water_fraction", water_fraction);
         require(quartz_fraction + bitumen_fraction + water_fraction <= 1.0,
                 "psd: quartz + bitumen + water fractions exceed 1");
-        require(max_overlap >= 0.0 && max_overlap < 1.0,
-                detail::concat("psd max_overlap must be in [0, 1), got ", max_overlap));
         require_positive("psd aspect", aspect);
+        if (shapes.count > 0) shapes.validate();
+        require_positive("psd pixel_size [m]", pixel_size);
+        require_positive("psd water_film_px", water_film_px);
     }
 };
 
-/// From a sieve curve (see the header comment for the recipe).
+namespace internal {
+/// Nearest quartz grain of every pixel (8-connected breadth-first growth from the grains):
+/// the grain a pore pixel's film belongs to. -1 where no grain is reachable.
+inline std::vector<std::int32_t> nearest_grain(const std::vector<std::int32_t>& grain, int w,
+                                               int h) {
+    std::vector<std::int32_t> near = grain;
+    std::vector<std::size_t> front, next;
+    for (std::size_t k = 0; k < grain.size(); ++k)
+        if (grain[k] >= 0) front.push_back(k);
+    while (!front.empty()) {
+        next.clear();
+        for (const std::size_t q : front) {
+            const int qx = int(q % std::size_t(w)), qy = int(q / std::size_t(w));
+            for (int dy = -1; dy <= 1; ++dy)
+                for (int dx = -1; dx <= 1; ++dx) {
+                    const int x = qx + dx, y = qy + dy;
+                    if (x < 0 || y < 0 || x >= w || y >= h) continue;
+                    const std::size_t r = std::size_t(y) * std::size_t(w) + std::size_t(x);
+                    if (near[r] < 0) {
+                        near[r] = near[q];
+                        next.push_back(r);
+                    }
+                }
+        }
+        std::swap(front, next);
+    }
+    return near;
+}
+} // namespace internal
+
+/// From a sieve curve (see the header comment for the recipe). `mo` sets the pebble and
+/// bitumen-disc resolution as for a micrograph (lengths in pixels of o.pixel_size); its
+/// densities and thickness are taken from `p`.
 inline OilSandSample sample_from_psd(const SieveCurve& curve, const OilSandParameters& p,
-                                     const PsdSampleOptions& o) {
+                                     const PsdSampleOptions& o, MicrographOptions mo = {}) {
     o.validate();
     p.validate();
     const SieveCurve c = without_fines(curve, o.fines_cut);
+    const std::vector<ClumpShape> shapes =
+        o.shapes.count > 0 ? random_grain_shapes(o.shapes) : std::vector<ClumpShape>{};
+    double kappa = std::numbers::pi / 4.0; // grain area / size^2
+    if (!shapes.empty()) {
+        kappa = 0.0;
+        for (const auto& sh : shapes)
+            kappa += sh.area / (sh.width * sh.width) / double(shapes.size());
+    }
     const double d50 = c.size_at(50.0);
-    const double area = double(o.grains) * std::numbers::pi / 4.0 * d50 * d50;
-    const auto sizes = sizes_by_mass(c, area, std::numbers::pi / 4.0, o.seed);
+    const auto sizes = sizes_by_mass(c, double(o.grains) * kappa * d50 * d50, kappa, o.seed);
     PackOptions po;
-    po.porosity = 1.0 - o.quartz_fraction;
     po.aspect = o.aspect;
     po.density = p.quartz_density;
     po.thickness = p.thickness;
     po.seed = o.seed;
-    PackedSample packed = pack_grains(sizes, nullptr, po);
-
-    OilSandSample s;
-    s.source = "sieve curve";
-    s.lower = packed.lower;
-    s.upper = packed.upper;
-    s.input_fractions = {o.quartz_fraction, o.bitumen_fraction, o.water_fraction,
-                         1.0 - o.quartz_fraction - o.bitumen_fraction - o.water_fraction};
-    Assembly& a = s.assembly;
-    a.thickness = p.thickness;
-    const Assembly& q = packed.assembly;
-    for (std::size_t b = 0; b < q.body_count(); ++b)
-        a.add_disc({.center = q.body_position[b],
-                    .radius = q.pebble_radius[q.body_first_pebble[b]],
-                    .density = p.quartz_density,
-                    .phase = phase::quartz});
-    s.clumps = a.body_count();
-
-    // Bitumen discs: lattice passes of decreasing radius.
-    const double W = s.upper.x - s.lower.x, H = s.upper.y - s.lower.y;
-    const double box = W * H, target = o.bitumen_fraction * box;
-    const double m = o.max_overlap * (1.0 - 1e-6);
-    double r_max = p.bitumen_disc_radius;
-    for (double r : q.pebble_radius) r_max = std::max(r_max, r);
-    detail::DiscGrid grid{2.0 * r_max, {}};
-    for (std::uint32_t k = 0; k < a.pebble_count(); ++k) grid.insert(a.pebble_position[k], k);
-    double bitumen = 0.0;
-    for (double f : {1.0, 0.7, 0.5, 0.3}) {
-        const double rb = f * p.bitumen_disc_radius;
-        const double sp = rb * std::sqrt(2.0 * std::numbers::pi / std::sqrt(3.0));
-        for (int j = 0; (j + 0.5) * sp * std::sqrt(3.0) / 2.0 < H && bitumen < target; ++j)
-            for (int i = 0; bitumen < target; ++i) {
-                const Vec2 c0{s.lower.x + (i + 0.5 + 0.5 * (j & 1)) * sp,
-                              s.lower.y + (j + 0.5) * sp * std::sqrt(3.0) / 2.0};
-                if (c0.x >= s.upper.x) break;
-                double r = std::min(
-                    {c0.x - s.lower.x, c0.y - s.lower.y, s.upper.x - c0.x, s.upper.y - c0.y, rb});
-                grid.near(c0, 2.0 * r_max, [&](std::uint32_t o2) {
-                    r = std::min(r, detail::admissible_radius(a.pebble_radius[o2],
-                                                              norm(a.pebble_position[o2] - c0), m));
-                });
-                if (r < 0.999 * rb) continue;
-                const auto id = std::uint32_t(a.pebble_count());
-                a.add_disc({.center = c0,
-                            .radius = rb,
-                            .density = p.bitumen_density,
-                            .phase = phase::bitumen});
-                grid.insert(c0, id);
-                bitumen += std::numbers::pi * rb * rb;
-                ++s.discs;
-            }
+    const double px = o.pixel_size;
+    // The packing drawn as a label map (grain index where a pebble covers the pixel centre, -1
+    // elsewhere) and the window kept of it: half a median grain in from the packing's walls, as
+    // a micrograph crop cuts its grains. The walls then meet flat faces of many pebbles, not the
+    // round tips of a few grains ordered against the packing walls: those rattled (wall stress
+    // spikes of 15-25 %, and a contact stress 3-11 % off the walls' at the end).
+    struct Drawn {
+        PackedSample packed;
+        int W = 0, H = 0, margin = 0;
+        std::vector<std::int32_t> grain;
+        bool inside(std::size_t k) const {
+            const int x = int(k % std::size_t(W)), y = int(k / std::size_t(W));
+            return x >= margin && y >= margin && x < W - margin && y < H - margin;
+        }
+        std::size_t window_pixels() const {
+            return std::size_t(W - 2 * margin) * std::size_t(H - 2 * margin);
+        }
+    };
+    const auto draw = [&](double porosity) {
+        po.porosity = porosity;
+        Drawn d{pack_grains(sizes, shapes, po), 0, 0, 0, {}};
+        const Assembly& q = d.packed.assembly;
+        require(q.body_count() < 65535, detail::concat("psd: ", q.body_count(),
+                                                       " grains, more than a 16-bit label map "
+                                                       "holds"));
+        d.W = int(std::lround((d.packed.upper.x - d.packed.lower.x) / px));
+        d.H = int(std::lround((d.packed.upper.y - d.packed.lower.y) / px));
+        d.margin = int(std::lround(0.5 * d50 / px));
+        require(double(d.W) * d.H < 1e8, detail::concat("psd: the phase map would be ", d.W, " x ",
+                                                        d.H, " px; choose another pixel_size"));
+        require(d.W > 4 * d.margin + 8 && d.H > 4 * d.margin + 8,
+                detail::concat("psd: the packing (", d.W, " x ", d.H,
+                               " px) is too small for its grains; give more grains"));
+        d.grain.assign(std::size_t(d.W) * std::size_t(d.H), -1);
+        for (std::size_t k = 0; k < q.pebble_count(); ++k) {
+            const Vec2 c0 = q.pebble_position[k] - d.packed.lower;
+            const double r = q.pebble_radius[k] / px, fx = c0.x / px, fy = d.H - c0.y / px;
+            for (int y = std::max(0, int(fy - r)); y <= std::min(d.H - 1, int(fy + r)); ++y)
+                for (int x = std::max(0, int(fx - r)); x <= std::min(d.W - 1, int(fx + r)); ++x) {
+                    const double dx = x + 0.5 - fx, dy = y + 0.5 - fy;
+                    auto& g = d.grain[std::size_t(y) * std::size_t(d.W) + std::size_t(x)];
+                    if (g < 0 && dx * dx + dy * dy <= r * r) g = std::int32_t(q.pebble_body[k]);
+                }
+        }
+        return d;
+    };
+    const auto quartz_in_window = [](const Drawn& d) {
+        std::size_t n = 0;
+        for (std::size_t k = 0; k < d.grain.size(); ++k) n += d.grain[k] >= 0 && d.inside(k);
+        return double(n) / double(d.window_pixels());
+    };
+    // Away from the packing's walls grains pack denser than on average: the porosity of the
+    // packing is corrected (twice at most) until the window holds the quartz fraction.
+    double porosity = 1.0 - o.quartz_fraction;
+    Drawn d = draw(porosity);
+    for (int pass = 0; pass < 2; ++pass) {
+        const double qw = quartz_in_window(d);
+        if (std::fabs(qw - o.quartz_fraction) <= 0.005) break;
+        porosity = std::clamp(1.0 - (1.0 - porosity) * o.quartz_fraction / qw, 0.2, 0.95);
+        d = draw(porosity);
     }
+    const int W = d.W, H = d.H;
+    const std::size_t npx = d.grain.size(), window = d.window_pixels();
+    const std::vector<std::int32_t>& grain = d.grain;
 
-    // Water on the share of the quartz perimeter the water takes of the pore fluid.
-    const double share = o.water_fraction / std::max(o.water_fraction + o.bitumen_fraction, 1e-300);
-    double perimeter = 0.0;
-    for (std::size_t k = 0; k < s.clumps; ++k) perimeter += a.pebble_radius[k];
-    std::vector<std::size_t> order(s.clumps);
+    // Pore pixels: water films on grains taken in a seeded random order until the water's
+    // area is reached, then air where the pore is widest, bitumen in the rest (counted in the
+    // window).
+    std::vector<std::uint8_t> pore(npx), code(npx, 1); // 0 quartz, 1 bitumen, 2 water, 3 air
+    for (std::size_t k = 0; k < npx; ++k) {
+        pore[k] = grain[k] < 0;
+        if (!pore[k]) code[k] = 0;
+    }
+    const std::vector<double> depth = distance_to_outside(pore, W, H);
+    const std::vector<std::int32_t> near = internal::nearest_grain(grain, W, H);
+    std::vector<std::vector<std::size_t>> film(d.packed.assembly.body_count());
+    for (std::size_t k = 0; k < npx; ++k)
+        if (pore[k] && d.inside(k) && near[k] >= 0 && depth[k] <= o.water_film_px)
+            film[std::size_t(near[k])].push_back(k);
+    std::vector<std::size_t> order(film.size());
     for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
     std::mt19937_64 rng(o.seed + 17);
     for (std::size_t i = order.size(); i > 1; --i) std::swap(order[i - 1], order[rng() % i]);
-    double wet = 0.0;
-    for (const auto k : order) {
-        if (wet >= share * perimeter) break;
-        a.pebble_phase[k] = phase::water;
-        wet += a.pebble_radius[k];
-        ++s.water_pebbles;
+    const auto water_px = std::size_t(std::lround(o.water_fraction * double(window)));
+    std::size_t wet = 0;
+    for (const auto g : order) {
+        if (wet >= water_px) break;
+        for (const auto k : film[g]) code[k] = 2;
+        wet += film[g].size();
     }
-    s.water_volume = o.water_fraction * box * p.thickness;
+    const double air = 1.0 - o.quartz_fraction - o.bitumen_fraction - o.water_fraction;
+    const auto air_px = std::size_t(std::lround(std::max(0.0, air) * double(window)));
+    std::vector<std::size_t> open;
+    for (std::size_t k = 0; k < npx; ++k)
+        if (code[k] == 1 && d.inside(k)) open.push_back(k);
+    const std::size_t n_air = std::min(air_px, open.size());
+    std::partial_sort(open.begin(), open.begin() + std::ptrdiff_t(n_air), open.end(),
+                      [&](std::size_t a, std::size_t b) {
+                          return depth[a] != depth[b] ? depth[a] > depth[b] : a < b;
+                      });
+    for (std::size_t k = 0; k < n_air; ++k) code[open[k]] = 3;
+
+    MicrographInfo info;
+    info.image = "phase map drawn from the sieve-curve packing";
+    info.pixel_size = px;
+    const std::array<Rgb, 4> col{info.colours.quartz, info.colours.bitumen, info.colours.water,
+                                 info.colours.air};
+    RgbImage img{W, H, std::vector<std::uint8_t>(3 * npx)};
+    GreyImage16 labels{W, H, std::vector<std::uint16_t>(npx, 0)};
+    for (std::size_t k = 0; k < npx; ++k) {
+        for (std::size_t ch = 0; ch < 3; ++ch) img.rgb[3 * k + ch] = col[code[k]][ch];
+        if (grain[k] >= 0) labels.value[k] = std::uint16_t(grain[k] + 1);
+    }
+    mo.quartz_density = p.quartz_density;
+    mo.bitumen_density = p.bitumen_density;
+    mo.thickness = p.thickness;
+    mo.crop_x = mo.crop_y = d.margin;
+    mo.crop_width = W - 2 * d.margin;
+    mo.crop_height = H - 2 * d.margin;
+    OilSandSample s = sample_from_micrograph_data(sample_from_micrograph(img, &labels, info, mo));
+    s.source = "sieve curve";
     return s;
 }
 

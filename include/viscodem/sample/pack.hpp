@@ -69,9 +69,11 @@ struct PackedSample {
     std::vector<double> areas; ///< grain areas [m^2], in body order
 };
 
-/// Packs grains of the given sieve sizes [m]: discs of diameter = size when `shape` is null,
-/// else the clump shape scaled so its minimum width equals the size, at a random angle.
-inline PackedSample pack_grains(std::span<const double> sizes, const ClumpShape* shape,
+/// Packs grains of the given sieve sizes [m]: discs of diameter = size when `shapes` is empty,
+/// else grain g takes the clump shape shapes[g % shapes.size()], scaled so its minimum width
+/// equals the size, at a random angle (sizes_by_mass lists sizes by sieve interval, so every
+/// interval gets every shape in turn).
+inline PackedSample pack_grains(std::span<const double> sizes, std::span<const ClumpShape> shapes,
                                 const PackOptions& opt) {
     opt.validate();
     require(!sizes.empty(), "pack_grains: no grains");
@@ -79,19 +81,24 @@ inline PackedSample pack_grains(std::span<const double> sizes, const ClumpShape*
     const double rt = opt.density * opt.thickness;
     std::vector<double> area(sizes.size());
     double total = 0.0, extent = 0.0;
-    double shape_reach = 0.5; // bounding radius / size
-    if (shape) {
-        require_positive("clump shape width [m]", shape->width);
-        shape_reach = 0.0;
-        for (const auto& p : shape->pebbles)
-            shape_reach = std::max(shape_reach, (norm(p.center) + p.radius) / shape->width);
+    std::vector<double> reach(std::max<std::size_t>(1, shapes.size()), 0.5); // bounding r / size
+    for (std::size_t k = 0; k < shapes.size(); ++k) {
+        require_positive("clump shape width [m]", shapes[k].width);
+        reach[k] = 0.0;
+        for (const auto& p : shapes[k].pebbles)
+            reach[k] = std::max(reach[k], (norm(p.center) + p.radius) / shapes[k].width);
     }
+    const auto shape_of = [&](std::size_t g) -> const ClumpShape* {
+        return shapes.empty() ? nullptr : &shapes[g % shapes.size()];
+    };
+    const auto reach_of = [&](std::size_t g) { return reach[g % reach.size()]; };
     for (std::size_t g = 0; g < sizes.size(); ++g) {
         const double d = sizes[g];
+        const ClumpShape* shape = shape_of(g);
         area[g] = shape ? shape->area * (d / shape->width) * (d / shape->width)
                         : std::numbers::pi * d * d / 4.0;
         total += area[g];
-        extent = std::max(extent, 2.0 * shape_reach * d);
+        extent = std::max(extent, 2.0 * reach_of(g) * d);
     }
     const double box_area = total / (1.0 - opt.porosity);
     const double width = std::sqrt(box_area / opt.aspect), height = opt.aspect * width;
@@ -115,7 +122,7 @@ inline PackedSample pack_grains(std::span<const double> sizes, const ClumpShape*
         const Vec2 at{(double(slot[g] % nx) + 0.5) * width / double(nx),
                       (double(slot[g] / nx) + 0.5) * height / double(ny)};
         const double d = sizes[g];
-        if (shape) {
+        if (const ClumpShape* shape = shape_of(g)) {
             const Clump full = shape->placed(at, 2.0 * std::numbers::pi * uniform(),
                                              d / shape->width, opt.density, opt.thickness);
             std::vector<PebbleSpec> small = full.pebbles;
@@ -125,8 +132,8 @@ inline PackedSample pack_grains(std::span<const double> sizes, const ClumpShape*
                 p.phase = opt.phase;
             }
             a.add_rigid_body(small, full.mass);
-            const double reach = shape_reach * d;
-            dt_mass = std::min({dt_mass, full.mass.mass, full.mass.inertia / (reach * reach)});
+            const double r = reach_of(g) * d;
+            dt_mass = std::min({dt_mass, full.mass.mass, full.mass.inertia / (r * r)});
         } else {
             const double r = 0.5 * d, m = rt * std::numbers::pi * r * r;
             const PebbleSpec p{at, s * r, opt.phase};
@@ -202,6 +209,13 @@ inline PackedSample pack_grains(std::span<const double> sizes, const ClumpShape*
     out.steps = steps;
     out.areas = std::move(area);
     return out;
+}
+
+/// One shape for every grain (null: discs).
+inline PackedSample pack_grains(std::span<const double> sizes, const ClumpShape* shape,
+                                const PackOptions& opt) {
+    return pack_grains(
+        sizes, shape ? std::span<const ClumpShape>(shape, 1) : std::span<const ClumpShape>{}, opt);
 }
 
 } // namespace viscodem
