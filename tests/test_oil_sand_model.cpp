@@ -113,10 +113,44 @@ TEST_CASE("a sample from the sieve curve: one connected body of clumps, the curv
     const Assembly& a = s.assembly;
     CHECK(s.source == "sieve curve");
     REQUIRE(s.clumps >= 30);
-    // Grains are clumps of the random outlines (grain_shapes.hpp), not discs.
-    std::size_t multi = 0;
-    for (std::size_t b = 0; b < s.clumps; ++b) multi += a.body_pebble_count[b] > 1;
-    CHECK(multi >= s.clumps * 9 / 10);
+    // Grains take the random outlines (grain_shapes.hpp, aspect 0.55-0.9): elongated, where
+    // round grains (shapes = 0), refilled from pixels just the same, are not. Elongation: the
+    // widest extent over the minimum width, for the grains the window did not cut.
+    const auto mean_elongation = [](const OilSandSample& smp) {
+        const Assembly& as = smp.assembly;
+        double sum = 0.0;
+        std::size_t n = 0;
+        for (std::size_t b = 0; b < smp.clumps; ++b) {
+            std::vector<PebbleSpec> peb;
+            bool cut = false;
+            for (auto k = as.body_first_pebble[b];
+                 k < as.body_first_pebble[b] + as.body_pebble_count[b]; ++k) {
+                peb.push_back({as.pebble_position[k], as.pebble_radius[k]});
+                const Vec2 x = as.pebble_position[k];
+                const double r = as.pebble_radius[k] + 1e-6;
+                cut = cut || x.x - r < smp.lower.x || x.y - r < smp.lower.y ||
+                      x.x + r > smp.upper.x || x.y + r > smp.upper.y;
+            }
+            if (cut) continue;
+            double reach = 0.0;
+            for (const auto& p : peb)
+                for (const auto& q : peb)
+                    reach = std::max(reach, norm(p.center - q.center) + p.radius + q.radius);
+            sum += reach / minimum_width(peb);
+            ++n;
+        }
+        REQUIRE(n >= 10);
+        return sum / double(n);
+    };
+    const double shaped = mean_elongation(s);
+    Config round_cfg = Config::parse("psd_csv = 'athabasca_psd.csv'\n"
+                                     "dsr_csv = 'bitumen_dsr.csv'\n"
+                                     "[psd]\ngrains = 40\nshapes = 0\n",
+                                     "psd test config, round grains");
+    const double round = mean_elongation(build_sample(read_run_config(round_cfg, data)));
+    MESSAGE("mean elongation of whole grains: ", shaped, " (outlines), ", round, " (round)");
+    CHECK(shaped >= 1.25); // 1 / 0.725, the outlines' mean aspect, less the pixel fill's rounding
+    CHECK(round <= 1.1);
     // One connected body: every grain, and all but a stray bitumen disc or two, reach each
     // other through touching pebbles. (A loose lattice of bitumen discs beside the grains once
     // left 440 islands in 2500 bodies: consolidation at -30 degC blew up.)
@@ -141,17 +175,24 @@ TEST_CASE("a sample from the sieve curve: one connected body of clumps, the curv
     MESSAGE(apart, " of ", root.size(), " bodies apart from the rest");
     CHECK(grains_apart == 0);
     CHECK(apart <= root.size() / 100); // a stray bitumen disc beside an air pocket
-    // The drawn phase map has the PHYSICS.md 9 fractions: quartz as packed, then water, air and
-    // bitumen by pixel count (within a film's worth of pixels for water).
+    // The PHYSICS.md 9 fractions. The drawn map: quartz within the packing correction's 0.005,
+    // water and air to the pixel. The particles: quartz mass kept by the pebble fill
+    // (match_area), bitumen discs within 1 point as for the shipped micrograph (image.hpp).
     const PsdSampleOptions& o = rc.psd;
-    MESSAGE("PSD sample: ", s.clumps, " grains, ", s.discs, " bitumen discs, fractions q ",
-            s.input_fractions.quartz, " b ", s.input_fractions.bitumen, " w ",
-            s.input_fractions.water, " a ", s.input_fractions.air);
-    CHECK(std::fabs(s.input_fractions.quartz - o.quartz_fraction) <= 0.02);
-    CHECK(std::fabs(s.input_fractions.water - o.water_fraction) <= 0.01);
-    CHECK(std::fabs(s.input_fractions.air -
-                    (1.0 - o.quartz_fraction - o.bitumen_fraction - o.water_fraction)) <= 0.002);
-    CHECK(std::fabs(s.input_fractions.bitumen - o.bitumen_fraction) <= 0.03);
+    const PhaseFractions& map = s.input_fractions;
+    const PhaseFractions& got = s.sample_fractions;
+    MESSAGE("PSD sample: ", s.clumps, " grains, ", s.discs, " bitumen discs; map q ", map.quartz,
+            " b ", map.bitumen, " w ", map.water, " a ", map.air, "; particles q ", got.quartz,
+            " b ", got.bitumen);
+    const double npx = double(rc.psd.pixel_size * rc.psd.pixel_size);
+    const double px_fraction = npx / ((s.upper.x - s.lower.x) * (s.upper.y - s.lower.y));
+    CHECK(std::fabs(map.quartz - o.quartz_fraction) <= 0.005);
+    CHECK(std::fabs(map.water - o.water_fraction) <= px_fraction);
+    CHECK(std::fabs(map.air - (1.0 - o.quartz_fraction - o.bitumen_fraction - o.water_fraction)) <=
+          px_fraction);
+    CHECK(s.grains_too_small <= s.clumps / 20); // slivers the window cut off grains
+    CHECK(std::fabs(got.quartz - map.quartz) <= 0.01);
+    CHECK(std::fabs(got.bitumen - map.bitumen) <= 0.01);
     CHECK(s.water_pebbles > 0);
     CHECK(s.candidate_bridges > 0);
 
@@ -288,14 +329,31 @@ TEST_CASE("bad parameters and configs are refused with named errors") {
     CHECK_THROWS_WITH_AS(read("psd_csv = 'athabasca_psd.csv'\ndsr_csv = 'bitumen_dsr.csv'\n"
                               "[quartz]\nnormal_stiffness_N_per_m = -4e9\n"),
                          Contains("quartz normal_stiffness"), input_error);
-    CHECK_THROWS_WITH_AS(read("psd_csv = 'athabasca_psd.csv'\ndsr_csv = 'bitumen_dsr.csv'\n"
-                              "[psd]\nshapes = -2\n"),
-                         Contains("psd.shapes must be >= 0 (0: round grains), got -2"),
+    const auto psd = [&](const std::string& keys) {
+        return read("psd_csv = 'athabasca_psd.csv'\ndsr_csv = 'bitumen_dsr.csv'\n[psd]\n" + keys);
+    };
+    CHECK_THROWS_WITH_AS(psd("shapes = -2\n"), Contains("psd.shapes must be in [0, 1000], got -2"),
                          input_error);
-    CHECK_THROWS_WITH_AS(read("psd_csv = 'athabasca_psd.csv'\ndsr_csv = 'bitumen_dsr.csv'\n"
-                              "[psd]\ngrain_aspect_min = 0.9\ngrain_aspect_max = 0.7\n"),
-                         Contains("aspect_min <= aspect_max"), input_error);
-    CHECK_THROWS_WITH_AS(read("psd_csv = 'athabasca_psd.csv'\ndsr_csv = 'bitumen_dsr.csv'\n"
-                              "[psd]\npixel_size_m = 0\n"),
-                         Contains("psd pixel_size [m]"), input_error);
+    CHECK_THROWS_WITH_AS(psd("grains = -5\n"), Contains("psd.grains must be in [4, 60000], got -5"),
+                         input_error);
+    CHECK_THROWS_WITH_AS(psd("grain_aspect_min = 0.9\ngrain_aspect_max = 0.7\n"),
+                         Contains("psd.grain_aspect_max must be in [0.9, 1], got 0.7"),
+                         input_error);
+    CHECK_THROWS_WITH_AS(psd("grain_roughness = 0.3\n"),
+                         Contains("psd.grain_roughness must be in [0, 0.15], got 0.3"),
+                         input_error);
+    CHECK_THROWS_WITH_AS(psd("grain_max_pebbles = 1\n"),
+                         Contains("psd.grain_max_pebbles must be in [2, 64], got 1"), input_error);
+    CHECK_THROWS_WITH_AS(psd("pixel_size_m = 0\n"), Contains("psd.pixel_size_m must be in"),
+                         input_error);
+    CHECK_THROWS_WITH_AS(psd("water_film_px = 0.5\n"),
+                         Contains("psd.water_film_px must be in [1, 100], got 0.5"), input_error);
+    CHECK_THROWS_WITH_AS(psd("aspect = 0\n"), Contains("psd.aspect must be in"), input_error);
+    // Accepted by the config, refused by the sample: grains under 5 px get no pebbles.
+    CHECK_THROWS_WITH_AS(build_sample(psd("pixel_size_m = 2e-5\n")),
+                         Contains("psd pixel_size_m = 2e-05 leaves the smallest grains"),
+                         input_error);
+    CHECK_THROWS_WITH_AS(
+        read("psd_csv = 'athabasca_psd.csv'\ndsr_csv = 'bitumen_dsr.csv'\nquick = true\n"),
+        Contains("apply to image_png only"), input_error);
 }

@@ -369,7 +369,8 @@ TEST_CASE("PSD: grains of several outlines packed by mass match the sieve curve"
     for (std::size_t b = 0; b < ps.assembly.body_count(); ++b) {
         const auto f = ps.assembly.body_first_pebble[b];
         const auto n = ps.assembly.body_pebble_count[b];
-        CHECK(n == shapes[b % shapes.size()].pebbles.size()); // grain b took shape b mod 5
+        const ClumpShape& shape = shapes[b % shapes.size()]; // grain b took shape b mod 5
+        CHECK(n == shape.pebbles.size());
         std::vector<PebbleSpec> peb;
         for (auto q = f; q < f + n; ++q)
             peb.push_back({ps.assembly.pebble_position[q], ps.assembly.pebble_radius[q]});
@@ -378,6 +379,8 @@ TEST_CASE("PSD: grains of several outlines packed by mass match the sieve curve"
         // minimum_width samples 1440 directions: at a corner of the width function it is
         // within about reach x pi / 2880 (1e-3 of these grains).
         CHECK(d.back() == rel_approx(sizes[b]).epsilon(2e-3));
+        // Area over size^2 is the shape's own (the five differ by more than 2e-3 here).
+        CHECK(area.back() / (sizes[b] * sizes[b]) == rel_approx(shape.area).epsilon(1e-9));
     }
     double total = 0.0;
     for (double a : area) total += a;

@@ -117,23 +117,40 @@ inline RunConfig read_run_config(Config& cfg, const std::filesystem::path& base)
     mo.crop_width = im.get_or("crop_width_px", 0);
     mo.crop_height = im.get_or("crop_height_px", 0);
     auto& ps = cfg.table("psd");
-    r.psd.grains = std::size_t(ps.get_or("grains", std::int64_t(r.psd.grains)));
     r.psd.seed = std::uint64_t(ps.get_or("seed", std::int64_t(r.psd.seed)));
-    r.psd.aspect = ps.get_or("aspect", r.psd.aspect);
-    r.psd.pixel_size = ps.get_or("pixel_size_m", r.psd.pixel_size);
-    r.psd.water_film_px = ps.get_or("water_film_px", r.psd.water_film_px);
+    // Each [psd] key checked here by its own name (the options' own checks name their fields).
+    const auto out_of_range = [&](const char* key, auto v, auto lo, auto hi) {
+        return input_error(detail::concat(cfg.where(), ": ", ps.path(key), " must be in [", lo,
+                                          ", ", hi, "], got ", v));
+    };
+    const auto psd_number = [&](const char* key, double fallback, double lo, double hi) {
+        const double v = ps.get_or(key, fallback);
+        if (!(v >= lo && v <= hi)) throw out_of_range(key, v, lo, hi);
+        return v;
+    };
+    const auto psd_integer = [&](const char* key, std::int64_t fallback, std::int64_t lo,
+                                 std::int64_t hi) {
+        const std::int64_t v = ps.get_or(key, fallback);
+        if (v < lo || v > hi) throw out_of_range(key, v, lo, hi);
+        return v;
+    };
+    r.psd.grains = std::size_t(psd_integer("grains", std::int64_t(r.psd.grains), 4, 60000));
+    r.psd.aspect = psd_number("aspect", r.psd.aspect, 0.05, 20.0);
+    r.psd.pixel_size = psd_number("pixel_size_m", r.psd.pixel_size, 1e-9, 1.0);
+    r.psd.water_film_px = psd_number("water_film_px", r.psd.water_film_px, 1.0, 100.0);
     GrainShapeOptions& gs = r.psd.shapes;
-    const std::int64_t shapes = ps.get_or("shapes", std::int64_t(gs.count));
-    if (shapes < 0)
-        throw input_error(detail::concat(
-            cfg.where(), ": psd.shapes must be >= 0 (0: round grains), got ", shapes));
-    gs.count = std::size_t(shapes);
-    gs.aspect_min = ps.get_or("grain_aspect_min", gs.aspect_min);
-    gs.aspect_max = ps.get_or("grain_aspect_max", gs.aspect_max);
-    gs.roughness = ps.get_or("grain_roughness", gs.roughness);
-    gs.max_pebbles = int(ps.get_or("grain_max_pebbles", std::int64_t(gs.max_pebbles)));
+    gs.count = std::size_t(psd_integer("shapes", std::int64_t(gs.count), 0, 1000));
+    gs.aspect_min = psd_number("grain_aspect_min", gs.aspect_min, 0.05, 1.0);
+    gs.aspect_max = psd_number("grain_aspect_max", gs.aspect_max, gs.aspect_min, 1.0);
+    gs.roughness = psd_number("grain_roughness", gs.roughness, 0.0, 0.15);
+    gs.max_pebbles = int(psd_integer("grain_max_pebbles", gs.max_pebbles, 2, 64));
     gs.seed = std::uint64_t(ps.get_or("shape_seed", std::int64_t(gs.seed)));
     cfg.finish();
+    if (!r.psd_csv.empty() &&
+        (r.quick || mo.crop_x || mo.crop_y || mo.crop_width || mo.crop_height))
+        throw input_error(detail::concat(cfg.where(), ": 'quick' and the micrograph crop keys "
+                                                      "apply to image_png only, not to psd_csv "
+                                                      "(the PSD sample is cut from its packing)"));
 
     m.validate();
     c.validate();
@@ -148,9 +165,7 @@ inline RunConfig read_run_config(Config& cfg, const std::filesystem::path& base)
 /// The sample the config names.
 inline OilSandSample build_sample(const RunConfig& r) {
     if (!r.psd_csv.empty()) {
-        MicrographOptions o = r.micrograph;
-        o.bitumen_radius_px = r.model.bitumen_disc_radius / r.psd.pixel_size;
-        return sample_from_psd(read_sieve_csv(r.psd_csv), r.model, r.psd, o);
+        return sample_from_psd(read_sieve_csv(r.psd_csv), r.model, r.psd, r.micrograph);
     }
     MicrographInfo info;
     if (!r.meta_json.empty()) info = read_micrograph_json(r.meta_json);

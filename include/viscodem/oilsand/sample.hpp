@@ -47,7 +47,9 @@ struct OilSandSample {
     double water_volume = 0.0; ///< [m^3]
     std::size_t candidate_bridges = 0; ///< micrograph: wetted pairs within the bridge gap
     std::vector<WaterRegion> water;    ///< micrograph water regions (for drawing)
-    PhaseFractions input_fractions;    ///< of the image, or the PHYSICS.md 9 targets (PSD)
+    PhaseFractions input_fractions;    ///< pixel fractions of the (cropped or drawn) map
+    PhaseFractions sample_fractions;   ///< particle areas over the box (water: its pixels)
+    std::size_t grains_too_small = 0;  ///< grains of the map too thin for a pebble: left out
     std::size_t clumps = 0, discs = 0; ///< quartz bodies, bitumen discs
     std::size_t water_pebbles = 0;
     std::string source;
@@ -64,6 +66,8 @@ inline OilSandSample sample_from_micrograph_data(MicrographSample m) {
     s.lower = m.lower;
     s.upper = m.upper;
     s.input_fractions = m.image_fractions;
+    s.sample_fractions = m.sample_fractions;
+    s.grains_too_small = m.grains_too_small;
     s.clumps = m.grains;
     s.discs = m.bitumen_discs;
     s.water_volume = m.water_area * s.assembly.thickness;
@@ -113,9 +117,15 @@ struct PsdSampleOptions {
         require(quartz_fraction + bitumen_fraction + water_fraction <= 1.0,
                 "psd: quartz + bitumen + water fractions exceed 1");
         require_positive("psd aspect", aspect);
-        if (shapes.count > 0) shapes.validate();
-        require_positive("psd pixel_size [m]", pixel_size);
-        require_positive("psd water_film_px", water_film_px);
+        shapes.validate(); // also with count = 0: a bad value is an error whether used or not
+        require_positive("psd pixel_size_m", pixel_size);
+        require(water_film_px >= 1.0,
+                detail::concat("psd water_film_px must be >= 1 (a film of at least one pixel), "
+                               "got ",
+                               water_film_px));
+        require(fines_cut / pixel_size >= 5.0,
+                detail::concat("psd pixel_size_m = ", pixel_size, " leaves the smallest grains (",
+                               fines_cut, " m) under 5 px: they would get no pebbles"));
     }
 };
 
@@ -159,6 +169,7 @@ inline OilSandSample sample_from_psd(const SieveCurve& curve, const OilSandParam
     const SieveCurve c = without_fines(curve, o.fines_cut);
     const std::vector<ClumpShape> shapes =
         o.shapes.count > 0 ? random_grain_shapes(o.shapes) : std::vector<ClumpShape>{};
+    mo.bitumen_radius_px = p.bitumen_disc_radius / o.pixel_size;
     double kappa = std::numbers::pi / 4.0; // grain area / size^2
     if (!shapes.empty()) {
         kappa = 0.0;
@@ -197,11 +208,13 @@ inline OilSandSample sample_from_psd(const SieveCurve& curve, const OilSandParam
         require(q.body_count() < 65535, detail::concat("psd: ", q.body_count(),
                                                        " grains, more than a 16-bit label map "
                                                        "holds"));
-        d.W = int(std::lround((d.packed.upper.x - d.packed.lower.x) / px));
-        d.H = int(std::lround((d.packed.upper.y - d.packed.lower.y) / px));
+        const double wx = (d.packed.upper.x - d.packed.lower.x) / px;
+        const double wy = (d.packed.upper.y - d.packed.lower.y) / px;
+        require(wx * wy < 1e8, detail::concat("psd: the phase map would be ", wx, " x ", wy,
+                                              " px; choose a larger pixel_size_m"));
+        d.W = int(std::lround(wx));
+        d.H = int(std::lround(wy));
         d.margin = int(std::lround(0.5 * d50 / px));
-        require(double(d.W) * d.H < 1e8, detail::concat("psd: the phase map would be ", d.W, " x ",
-                                                        d.H, " px; choose another pixel_size"));
         require(d.W > 4 * d.margin + 8 && d.H > 4 * d.margin + 8,
                 detail::concat("psd: the packing (", d.W, " x ", d.H,
                                " px) is too small for its grains; give more grains"));
@@ -224,15 +237,20 @@ inline OilSandSample sample_from_psd(const SieveCurve& curve, const OilSandParam
         return double(n) / double(d.window_pixels());
     };
     // Away from the packing's walls grains pack denser than on average: the porosity of the
-    // packing is corrected (twice at most) until the window holds the quartz fraction.
+    // packing is corrected (three times at most) until the window holds the quartz fraction
+    // within half a point.
     double porosity = 1.0 - o.quartz_fraction;
     Drawn d = draw(porosity);
-    for (int pass = 0; pass < 2; ++pass) {
-        const double qw = quartz_in_window(d);
-        if (std::fabs(qw - o.quartz_fraction) <= 0.005) break;
+    double qw = quartz_in_window(d);
+    for (int pass = 0; pass < 3 && std::fabs(qw - o.quartz_fraction) > 0.005; ++pass) {
         porosity = std::clamp(1.0 - (1.0 - porosity) * o.quartz_fraction / qw, 0.2, 0.95);
         d = draw(porosity);
+        qw = quartz_in_window(d);
     }
+    if (std::fabs(qw - o.quartz_fraction) > 0.01)
+        throw input_error(detail::concat(
+            "psd: the packing's window holds quartz ", qw, " after 4 packings, not ",
+            o.quartz_fraction, " within 0.01; try another seed or more grains (", o.grains, ")"));
     const int W = d.W, H = d.H;
     const std::size_t npx = d.grain.size(), window = d.window_pixels();
     const std::vector<std::int32_t>& grain = d.grain;
@@ -258,9 +276,12 @@ inline OilSandSample sample_from_psd(const SieveCurve& curve, const OilSandParam
     const auto water_px = std::size_t(std::lround(o.water_fraction * double(window)));
     std::size_t wet = 0;
     for (const auto g : order) {
+        // The last film is cut to the pixels still wanted (nearest the grain first).
+        auto& f = film[g];
+        std::stable_sort(f.begin(), f.end(),
+                         [&](std::size_t a, std::size_t b) { return depth[a] < depth[b]; });
+        for (std::size_t k = 0; k < f.size() && wet < water_px; ++k, ++wet) code[f[k]] = 2;
         if (wet >= water_px) break;
-        for (const auto k : film[g]) code[k] = 2;
-        wet += film[g].size();
     }
     const double air = 1.0 - o.quartz_fraction - o.bitumen_fraction - o.water_fraction;
     const auto air_px = std::size_t(std::lround(std::max(0.0, air) * double(window)));

@@ -28,16 +28,19 @@ struct GrainShapeOptions {
     std::uint64_t seed = 1;
 
     void validate() const {
-        require(count >= 1, "grain shapes: count must be >= 1");
+        require(count <= 1000, detail::concat("grain shapes: count must be <= 1000, got ", count));
         require(aspect_min > 0.0 && aspect_min <= aspect_max && aspect_max <= 1.0,
                 detail::concat("grain shapes: need 0 < aspect_min <= aspect_max <= 1, got ",
                                aspect_min, " and ", aspect_max));
+        // Three modes of 0.15 bend the radius by up to 45 %: beyond that outlines fold back.
         require(roughness >= 0.0 && roughness <= 0.15,
                 detail::concat("grain shapes: roughness must be in [0, 0.15], got ", roughness));
         require(vertices >= 8,
                 detail::concat("grain shapes: vertices must be >= 8, got ", vertices));
-        require(max_pebbles >= 1,
-                detail::concat("grain shapes: max_pebbles must be >= 1, got ", max_pebbles));
+        require(max_pebbles >= 2 && max_pebbles <= 64,
+                detail::concat("grain shapes: max_pebbles must be in [2, 64] (1 is a disc: "
+                               "shapes = 0), got ",
+                               max_pebbles));
         require(min_pebble > 0.0 && min_pebble <= 0.5,
                 detail::concat("grain shapes: min_pebble must be in (0, 0.5], got ", min_pebble));
     }
@@ -46,6 +49,7 @@ struct GrainShapeOptions {
 /// `count` outlines as clump shapes of minimum width 1 (see the header comment).
 inline std::vector<ClumpShape> random_grain_shapes(const GrainShapeOptions& o) {
     o.validate();
+    require(o.count >= 1, "grain shapes: count must be >= 1");
     std::mt19937_64 rng(o.seed);
     const auto uniform = [&] { return double(rng() >> 11) * 0x1.0p-53; };
     std::vector<ClumpShape> shapes;
