@@ -175,7 +175,8 @@ TEST_CASE("a sample from the sieve curve: one connected body of clumps, the curv
     MESSAGE(apart, " of ", root.size(), " bodies apart from the rest");
     CHECK(grains_apart == 0);
     CHECK(apart <= root.size() / 100); // a stray bitumen disc beside an air pocket
-    // The PHYSICS.md 9 fractions. The drawn map: quartz within the packing correction's 0.005,
+    // The PHYSICS.md 9 fractions. The drawn map: quartz within the 0.005 the packing correction
+    // aims at (it refuses beyond 0.01),
     // water and air to the pixel. The particles: quartz mass kept by the pebble fill
     // (match_area), bitumen discs within 1 point as for the shipped micrograph (image.hpp).
     const PsdSampleOptions& o = rc.psd;
@@ -184,8 +185,8 @@ TEST_CASE("a sample from the sieve curve: one connected body of clumps, the curv
     MESSAGE("PSD sample: ", s.clumps, " grains, ", s.discs, " bitumen discs; map q ", map.quartz,
             " b ", map.bitumen, " w ", map.water, " a ", map.air, "; particles q ", got.quartz,
             " b ", got.bitumen);
-    const double npx = double(rc.psd.pixel_size * rc.psd.pixel_size);
-    const double px_fraction = npx / ((s.upper.x - s.lower.x) * (s.upper.y - s.lower.y));
+    const double px_area = rc.psd.pixel_size * rc.psd.pixel_size;
+    const double px_fraction = px_area / ((s.upper.x - s.lower.x) * (s.upper.y - s.lower.y));
     CHECK(std::fabs(map.quartz - o.quartz_fraction) <= 0.005);
     CHECK(std::fabs(map.water - o.water_fraction) <= px_fraction);
     CHECK(std::fabs(map.air - (1.0 - o.quartz_fraction - o.bitumen_fraction - o.water_fraction)) <=
@@ -334,10 +335,10 @@ TEST_CASE("bad parameters and configs are refused with named errors") {
     };
     CHECK_THROWS_WITH_AS(psd("shapes = -2\n"), Contains("psd.shapes must be in [0, 1000], got -2"),
                          input_error);
-    CHECK_THROWS_WITH_AS(psd("grains = -5\n"), Contains("psd.grains must be in [4, 60000], got -5"),
+    CHECK_THROWS_WITH_AS(psd("grains = -5\n"), Contains("psd.grains must be in [4, 40000], got -5"),
                          input_error);
-    CHECK_THROWS_WITH_AS(psd("grain_aspect_min = 0.9\ngrain_aspect_max = 0.7\n"),
-                         Contains("psd.grain_aspect_max must be in [0.9, 1], got 0.7"),
+    CHECK_THROWS_WITH_AS(psd("grain_aspect_min = 0.95\n"),
+                         Contains("psd.grain_aspect_min = 0.95 exceeds psd.grain_aspect_max = 0.9"),
                          input_error);
     CHECK_THROWS_WITH_AS(psd("grain_roughness = 0.3\n"),
                          Contains("psd.grain_roughness must be in [0, 0.15], got 0.3"),
@@ -351,9 +352,14 @@ TEST_CASE("bad parameters and configs are refused with named errors") {
     CHECK_THROWS_WITH_AS(psd("aspect = 0\n"), Contains("psd.aspect must be in"), input_error);
     // Accepted by the config, refused by the sample: grains under 5 px get no pebbles.
     CHECK_THROWS_WITH_AS(build_sample(psd("pixel_size_m = 2e-5\n")),
-                         Contains("psd pixel_size_m = 2e-05 leaves the smallest grains"),
+                         Contains("psd pixel_size_m = 2e-05 leaves the smallest grains (7.5e-05 "
+                                  "m) under 2 quartz_min_radius_px = 5 px"),
                          input_error);
     CHECK_THROWS_WITH_AS(
         read("psd_csv = 'athabasca_psd.csv'\ndsr_csv = 'bitumen_dsr.csv'\nquick = true\n"),
         Contains("apply to image_png only"), input_error);
+    CHECK_THROWS_WITH_AS(read("psd_csv = 'athabasca_psd.csv'\ndsr_csv = 'bitumen_dsr.csv'\n"
+                              "[micrograph]\ncrop_width_px = 100\n"),
+                         Contains("micrograph.crop_*_px keys apply to image_png only"),
+                         input_error);
 }

@@ -379,7 +379,7 @@ TEST_CASE("PSD: grains of several outlines packed by mass match the sieve curve"
         // minimum_width samples 1440 directions: at a corner of the width function it is
         // within about reach x pi / 2880 (1e-3 of these grains).
         CHECK(d.back() == rel_approx(sizes[b]).epsilon(2e-3));
-        // Area over size^2 is the shape's own (the five differ by more than 2e-3 here).
+        // Area over size^2 is the shape's own: catches a grain given another grain's shape.
         CHECK(area.back() / (sizes[b] * sizes[b]) == rel_approx(shape.area).epsilon(1e-9));
     }
     double total = 0.0;

@@ -216,19 +216,27 @@ inline std::string quartz_stiffness_text(const Study& study,
 inline std::string sample_text(const Study& study, const std::vector<Prepared>& prepared) {
     const auto& rc = study.sample;
     std::ostringstream t;
-    if (!rc.psd_csv.empty())
+    if (!rc.psd_csv.empty()) {
         t << "from the sieve curve " << std::filesystem::path(rc.psd_csv).filename().string()
-          << " (grains of " << rc.psd.shapes.count << " random outlines, 0 = round; seed "
-          << rc.psd.seed << ")";
-    else
-        t << "micrograph " << std::filesystem::path(rc.image_png).filename().string()
-          << (rc.quick ? " (centre crop)" : "");
-    if (rc.psd_csv.empty() && rc.micrograph.crop_width > 0)
+          << " (";
+        if (rc.psd.shapes.count > 0)
+            t << "grains of " << rc.psd.shapes.count << " random outlines, shape seed "
+              << rc.psd.shapes.seed;
+        else
+            t << "round grains";
+        t << ", seed " << rc.psd.seed << ")";
+    } else {
+        t << "micrograph " << std::filesystem::path(rc.image_png).filename().string();
+    }
+    if (rc.psd_csv.empty() && rc.quick)
+        t << " (centre 300 x 225 px)";
+    else if (rc.psd_csv.empty() && rc.micrograph.crop_width > 0)
         t << " (crop " << rc.micrograph.crop_width << " x " << rc.micrograph.crop_height
           << " px at " << rc.micrograph.crop_x << ", " << rc.micrograph.crop_y << ")";
     if (!prepared.empty()) {
         const Assembly& a = prepared.front().state.assembly;
-        t << ": " << a.body_count() << " bodies, " << a.pebble_count() << " pebbles";
+        t << ": " << a.body_count() << " bodies, " << a.pebble_count()
+          << " particles (quartz pebbles and bitumen discs)";
     }
     return t.str();
 }
@@ -246,7 +254,8 @@ inline void write_report(const std::string& path, const Study& study,
                                      : "; measured values: " + study.measured_csv)
       << ".\n\nWall time of this run: " << seconds << " s.\n\n"
       << "## Parameters and their sources\n\n| parameter | value | source |\n|---|---|---|\n"
-      << "| sample | " << sample_text(study, prepared) << " | SYNTHETIC input (data/README.md) |\n"
+      << "| sample | " << sample_text(study, prepared)
+      << " | input (the shipped ones are SYNTHETIC, data/README.md) |\n"
       << "| quartz k_n | " << quartz_stiffness_text(study, prepared)
       << " | ASSUMED: " << m.quartz_to_bitumen_stiffness
       << " x the bitumen-quartz Maxwell spring (at most real E t) |\n"

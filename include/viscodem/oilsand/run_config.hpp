@@ -134,23 +134,28 @@ inline RunConfig read_run_config(Config& cfg, const std::filesystem::path& base)
         if (v < lo || v > hi) throw out_of_range(key, v, lo, hi);
         return v;
     };
-    r.psd.grains = std::size_t(psd_integer("grains", std::int64_t(r.psd.grains), 4, 60000));
+    r.psd.grains = std::size_t(psd_integer("grains", std::int64_t(r.psd.grains), 4, 40000));
     r.psd.aspect = psd_number("aspect", r.psd.aspect, 0.05, 20.0);
     r.psd.pixel_size = psd_number("pixel_size_m", r.psd.pixel_size, 1e-9, 1.0);
     r.psd.water_film_px = psd_number("water_film_px", r.psd.water_film_px, 1.0, 100.0);
     GrainShapeOptions& gs = r.psd.shapes;
     gs.count = std::size_t(psd_integer("shapes", std::int64_t(gs.count), 0, 1000));
     gs.aspect_min = psd_number("grain_aspect_min", gs.aspect_min, 0.05, 1.0);
-    gs.aspect_max = psd_number("grain_aspect_max", gs.aspect_max, gs.aspect_min, 1.0);
+    gs.aspect_max = psd_number("grain_aspect_max", gs.aspect_max, 0.05, 1.0);
+    if (gs.aspect_min > gs.aspect_max)
+        throw input_error(detail::concat(cfg.where(), ": ", ps.path("grain_aspect_min"), " = ",
+                                         gs.aspect_min, " exceeds ", ps.path("grain_aspect_max"),
+                                         " = ", gs.aspect_max));
     gs.roughness = psd_number("grain_roughness", gs.roughness, 0.0, 0.15);
     gs.max_pebbles = int(psd_integer("grain_max_pebbles", gs.max_pebbles, 2, 64));
     gs.seed = std::uint64_t(ps.get_or("shape_seed", std::int64_t(gs.seed)));
     cfg.finish();
     if (!r.psd_csv.empty() &&
         (r.quick || mo.crop_x || mo.crop_y || mo.crop_width || mo.crop_height))
-        throw input_error(detail::concat(cfg.where(), ": 'quick' and the micrograph crop keys "
-                                                      "apply to image_png only, not to psd_csv "
-                                                      "(the PSD sample is cut from its packing)"));
+        throw input_error(detail::concat(cfg.where(), ": ", cfg.path("quick"), " and the ",
+                                         im.path("crop_*_px"),
+                                         " keys apply to image_png only, not to psd_csv (the "
+                                         "PSD sample is cut from its packing)"));
 
     m.validate();
     c.validate();

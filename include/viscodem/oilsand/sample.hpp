@@ -98,7 +98,7 @@ inline OilSandSample sample_from_image(const MicrographInfo& info, const Microgr
 }
 
 struct PsdSampleOptions {
-    std::size_t grains = 300;    ///< about this many quartz grains
+    std::size_t grains = 300;    ///< the quartz area of this many median grains
     double fines_cut = 0.075e-3; ///< [m] left out (PHYSICS.md 9)
     double quartz_fraction = 0.650, bitumen_fraction = 0.297, water_fraction = 0.045;
     double aspect = 0.75; ///< box height / width
@@ -123,9 +123,8 @@ struct PsdSampleOptions {
                 detail::concat("psd water_film_px must be >= 1 (a film of at least one pixel), "
                                "got ",
                                water_film_px));
-        require(fines_cut / pixel_size >= 5.0,
-                detail::concat("psd pixel_size_m = ", pixel_size, " leaves the smallest grains (",
-                               fines_cut, " m) under 5 px: they would get no pebbles"));
+        require(grains <= 40000,
+                detail::concat("psd grains must be <= 40000 (a 16-bit label map), got ", grains));
     }
 };
 
@@ -170,6 +169,12 @@ inline OilSandSample sample_from_psd(const SieveCurve& curve, const OilSandParam
     const std::vector<ClumpShape> shapes =
         o.shapes.count > 0 ? random_grain_shapes(o.shapes) : std::vector<ClumpShape>{};
     mo.bitumen_radius_px = p.bitumen_disc_radius / o.pixel_size;
+    // A grain narrower than two of the smallest pebbles gets none (image.hpp): the fines cut,
+    // the smallest grain, must span them.
+    require(o.fines_cut / o.pixel_size >= 2.0 * mo.quartz_fill.min_radius,
+            detail::concat("psd pixel_size_m = ", o.pixel_size, " leaves the smallest grains (",
+                           o.fines_cut, " m) under 2 quartz_min_radius_px = ",
+                           2.0 * mo.quartz_fill.min_radius, " px: they would get no pebbles"));
     double kappa = std::numbers::pi / 4.0; // grain area / size^2
     if (!shapes.empty()) {
         kappa = 0.0;
@@ -283,12 +288,16 @@ inline OilSandSample sample_from_psd(const SieveCurve& curve, const OilSandParam
         for (std::size_t k = 0; k < f.size() && wet < water_px; ++k, ++wet) code[f[k]] = 2;
         if (wet >= water_px) break;
     }
+    require(wet == water_px,
+            detail::concat("psd: the films of all grains hold ", wet, " px, short of the ",
+                           water_px, " px of water; raise water_film_px"));
     const double air = 1.0 - o.quartz_fraction - o.bitumen_fraction - o.water_fraction;
     const auto air_px = std::size_t(std::lround(std::max(0.0, air) * double(window)));
     std::vector<std::size_t> open;
     for (std::size_t k = 0; k < npx; ++k)
         if (code[k] == 1 && d.inside(k)) open.push_back(k);
-    const std::size_t n_air = std::min(air_px, open.size());
+    require(air_px <= open.size(), "psd: the pores are too small for the air fraction");
+    const std::size_t n_air = air_px;
     std::partial_sort(open.begin(), open.begin() + std::ptrdiff_t(n_air), open.end(),
                       [&](std::size_t a, std::size_t b) {
                           return depth[a] != depth[b] ? depth[a] > depth[b] : a < b;

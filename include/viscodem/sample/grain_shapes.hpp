@@ -32,7 +32,8 @@ struct GrainShapeOptions {
         require(aspect_min > 0.0 && aspect_min <= aspect_max && aspect_max <= 1.0,
                 detail::concat("grain shapes: need 0 < aspect_min <= aspect_max <= 1, got ",
                                aspect_min, " and ", aspect_max));
-        // Three modes of 0.15 bend the radius by up to 45 %: beyond that outlines fold back.
+        // Three modes of 0.15 bend the radius by up to 45 % and make the outline deeply
+        // concave (concavities start near 0.07): beyond that the outlines stop looking like sand.
         require(roughness >= 0.0 && roughness <= 0.15,
                 detail::concat("grain shapes: roughness must be in [0, 0.15], got ", roughness));
         require(vertices >= 8,
