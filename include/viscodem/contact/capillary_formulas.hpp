@@ -172,10 +172,24 @@ enum class Rupture {
             ///< V*^(2/3)) R
 };
 
+namespace detail {
+/// cbrt(V), remembered per thread: the engine asks for the rupture distance of every candidate
+/// pair on every step (its reach test), with one bridge volume per rule, and cbrt was a fifth of
+/// a capillary sample's step.
+inline double cube_root_of_volume(double volume) {
+    thread_local double last_volume = -1.0, last_root = 0.0;
+    if (volume != last_volume) {
+        last_root = std::cbrt(volume);
+        last_volume = volume;
+    }
+    return last_root;
+}
+} // namespace detail
+
 inline double rupture_distance(Rupture r, double volume, double radius, double theta) {
-    if (r == Rupture::lian) return (1.0 + 0.5 * theta) * std::cbrt(volume);
-    const double v = volume / (radius * radius * radius);
-    const double c = std::cbrt(v);
+    const double root = detail::cube_root_of_volume(volume);
+    if (r == Rupture::lian) return (1.0 + 0.5 * theta) * root;
+    const double c = root / radius; // (V / R^3)^(1/3)
     return (1.0 + 0.5 * theta) * (c + 0.1 * c * c) * radius;
 }
 
