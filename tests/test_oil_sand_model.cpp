@@ -55,6 +55,18 @@ const Prepared& prepare(double temperature_C) {
     return done.emplace(temperature_C, std::move(p)).first->second;
 }
 
+// Converged; every wall within 0.5 % of the target; the Love-Weber average of the contacts
+// (measure/stress.hpp) within 2 % of the walls'; the platens' overshoot at most 5 %.
+void check_consolidated(const ConsolidationResult& r, double target) {
+    CHECK(r.converged);
+    for (double w :
+         {r.wall_stress.bottom, r.wall_stress.right, r.wall_stress.top, r.wall_stress.left})
+        CHECK(std::fabs(w - target) <= 0.005 * target);
+    CHECK(std::fabs(r.contact_stress_tensor.mean() - r.wall_stress.mean()) <=
+          0.02 * r.wall_stress.mean());
+    CHECK(r.max_wall_stress <= 1.05 * target);
+}
+
 // Touching pairs (overlap > 0) per rule, counted from the geometry alone with expected_rule:
 // pebbles of different bodies, and pebbles against walls.
 std::array<std::size_t, rule::count> touching_by_geometry(const Assembly& a) {
@@ -89,15 +101,8 @@ TEST_CASE("the quick sample consolidates to the target at -30 and 10 degC") {
                 " ", r.wall_stress.left, " Pa, contacts ", r.contact_stress_tensor.mean(),
                 " Pa, peak ", r.max_wall_stress, " Pa, platen mass ", r.platen_mass, " kg, ",
                 r.wall_seconds, " s wall time");
-        CHECK(r.converged);
         CHECK(r.consolidation_time >= p.rc.consolidation.relaxation_times * r.maxwell_time);
-        for (double s :
-             {r.wall_stress.bottom, r.wall_stress.right, r.wall_stress.top, r.wall_stress.left})
-            CHECK(std::fabs(s - target) <= 0.005 * target);
-        // Love-Weber average of the contacts against the walls (measure/stress.hpp).
-        CHECK(std::fabs(r.contact_stress_tensor.mean() - r.wall_stress.mean()) <=
-              0.02 * r.wall_stress.mean());
-        CHECK(r.max_wall_stress <= 1.05 * target);
+        check_consolidated(r, target);
     }
 }
 
@@ -204,15 +209,9 @@ TEST_CASE("a sample from the sieve curve: one connected body of clumps, the curv
             r.wall_stress.right, " ", r.wall_stress.top, " ", r.wall_stress.left, " Pa, contacts ",
             r.contact_stress_tensor.mean(), " Pa, peak ", r.max_wall_stress, " Pa, ",
             r.wall_seconds, " s");
-    CHECK(r.converged);
-    for (double w :
-         {r.wall_stress.bottom, r.wall_stress.right, r.wall_stress.top, r.wall_stress.left})
-        CHECK(std::fabs(w - target) <= 0.005 * target);
-    // Love-Weber average of the contacts against the walls: it was 3-11 % off while grains
-    // rattled against the walls (before the sample was cut from inside its packing).
-    CHECK(std::fabs(r.contact_stress_tensor.mean() - r.wall_stress.mean()) <=
-          0.02 * r.wall_stress.mean());
-    CHECK(r.max_wall_stress <= 1.05 * target);
+    // The contacts' Love-Weber stress was 3-11 % off the walls' while grains rattled against
+    // the walls (before the sample was cut from inside its packing).
+    check_consolidated(r, target);
 }
 
 TEST_CASE("every rule the quick sample produces has contacts, as its geometry says") {

@@ -226,13 +226,10 @@ inline OilSandSample sample_from_psd(const SieveCurve& curve, const OilSandParam
         d.grain.assign(std::size_t(d.W) * std::size_t(d.H), -1);
         for (std::size_t k = 0; k < q.pebble_count(); ++k) {
             const Vec2 c0 = q.pebble_position[k] - d.packed.lower;
-            const double r = q.pebble_radius[k] / px, fx = c0.x / px, fy = d.H - c0.y / px;
-            for (int y = std::max(0, int(fy - r)); y <= std::min(d.H - 1, int(fy + r)); ++y)
-                for (int x = std::max(0, int(fx - r)); x <= std::min(d.W - 1, int(fx + r)); ++x) {
-                    const double dx = x + 0.5 - fx, dy = y + 0.5 - fy;
-                    auto& g = d.grain[std::size_t(y) * std::size_t(d.W) + std::size_t(x)];
-                    if (g < 0 && dx * dx + dy * dy <= r * r) g = std::int32_t(q.pebble_body[k]);
-                }
+            viscodem::detail::for_pixels_in_disc(
+                d.W, d.H, c0.x / px, d.H - c0.y / px, q.pebble_radius[k] / px, [&](std::size_t i) {
+                    if (d.grain[i] < 0) d.grain[i] = std::int32_t(q.pebble_body[k]);
+                });
         }
         return d;
     };

@@ -199,6 +199,19 @@ struct MicrographSample {
 };
 
 namespace detail {
+/// Calls f(k) for the row-major index k of every pixel of a w x h raster whose centre lies in
+/// the disc of centre (fx, fy) and radius rp, all in pixels (row 0 at the top).
+template <class F>
+void for_pixels_in_disc(int w, int h, double fx, double fy, double rp, F&& f) {
+    const int x0 = std::max(0, int(std::floor(fx - rp))), x1 = std::min(w - 1, int(fx + rp));
+    const int y0 = std::max(0, int(std::floor(fy - rp))), y1 = std::min(h - 1, int(fy + rp));
+    for (int y = y0; y <= y1; ++y)
+        for (int x = x0; x <= x1; ++x) {
+            const double dx = x + 0.5 - fx, dy = y + 0.5 - fy;
+            if (dx * dx + dy * dy <= rp * rp) f(std::size_t(y) * std::size_t(w) + std::size_t(x));
+        }
+}
+
 /// Largest r with overlap(r, r_other, d) <= m min(r, r_other).
 inline double admissible_radius(double r_other, double d, double m) {
     if (d >= (2.0 - m) * r_other) return d - (1.0 - m) * r_other; // r >= r_other branch
@@ -597,18 +610,9 @@ inline PhaseFractions write_phase_png(const Assembly& a, const std::string& path
             detail::concat("write_phase_png: ", W, " x ", H, " px; choose another pixel size"));
     std::vector<std::uint8_t> code(std::size_t(W) * H, 3);
     const auto paint = [&](Vec2 c, double r, std::uint8_t v) {
-        const double fx = (c.x - lower.x) / pixel_size, fy = (upper.y - c.y) / pixel_size;
-        const double rp = r / pixel_size;
-        const int x0 = std::max(0, int(std::floor(fx - rp))), x1 = std::min(W - 1, int(fx + rp));
-        const int y0 = std::max(0, int(std::floor(fy - rp))), y1 = std::min(H - 1, int(fy + rp));
-        for (int y = y0; y <= y1; ++y)
-            for (int x = x0; x <= x1; ++x) {
-                const double dx = x + 0.5 - fx, dy = y + 0.5 - fy;
-                if (dx * dx + dy * dy <= rp * rp) {
-                    auto& cur = code[std::size_t(y) * W + x];
-                    cur = std::min(cur, v);
-                }
-            }
+        detail::for_pixels_in_disc(W, H, (c.x - lower.x) / pixel_size, (upper.y - c.y) / pixel_size,
+                                   r / pixel_size,
+                                   [&](std::size_t k) { code[k] = std::min(code[k], v); });
     };
     for (const auto& reg : water)
         for (const Vec2 p : reg.pixels) paint(p, 0.5 * pixel_size, 2);
