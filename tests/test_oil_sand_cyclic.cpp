@@ -177,3 +177,41 @@ TEST_CASE("quick oil-sand study: trends and consistency of the measured moduli" 
         CHECK(loop[r] == rel_approx(diss[r]).epsilon(0.05)); // loop work = contact dissipation
     }
 }
+
+// Run by tests/oil_sand_cyclic.cmake on the output of `oil_sand_cyclic --config
+// tests/psd_cyclic.toml`: the sieve-curve sample (about 30 grains) at -30 degC, 10 and 3 Hz.
+// This run is what showed that the test stage must scale each body for the neighbour lists found
+// afresh as well as for the saved ones (run_cyclic_case): it stopped at the step check. On a sample
+// this small the grains still rearrange in the measured cycles (at 3 Hz the per-cycle modulus rises
+// by a third, strain fit residual 0.42), so the peak lag is compared with the fitted phase only
+// within 10 degrees (seen: 8.8 at 10 Hz).
+TEST_CASE("sieve-curve sample through the cyclic stage: consistency and trends" * doctest::skip()) {
+    const char* dir = std::getenv("VISCODEM_PSD_OUT");
+    REQUIRE(dir != nullptr);
+    const CsvTable t = CsvTable::read(std::string(dir) + "/summary.csv");
+    const CsvTable checks = CsvTable::read(std::string(dir) + "/checks.csv");
+    REQUIRE(t.rows() == 2);
+    REQUIRE(checks.rows() == t.rows());
+    const auto f = t.values("frequency_Hz");
+    const auto e = t.values("dynamic_modulus_Pa"), phi = t.values("phase_angle_deg");
+    const auto el = t.values("dynamic_modulus_lsq_Pa"), phil = t.values("phase_angle_lsq_deg");
+    const auto loop = t.values("loop_area_J_per_m3"), diss = t.values("dissipated_energy_J_per_m3");
+    const auto balance = checks.values("energy_balance_error");
+    const auto inertia = checks.values("inertia_ratio");
+    const auto ratio = checks.values("dt_over_dt_crit");
+    for (std::size_t r = 0; r < t.rows(); ++r) {
+        CAPTURE(f[r]);
+        CHECK(ratio[r] <= 0.3 + 1e-9);
+        CHECK(balance[r] < 0.02);
+        CHECK(inertia[r] < 0.05);
+        CHECK(phi[r] > 0.0);
+        CHECK(phi[r] < 90.0);
+        CHECK(phil[r] > 0.0);
+        CHECK(phil[r] < 90.0);
+        CHECK(std::fabs(phi[r] - phil[r]) < 10.0);
+        CHECK(e[r] == rel_approx(el[r]).epsilon(0.05));
+        CHECK(loop[r] == rel_approx(diss[r]).epsilon(0.05));
+    }
+    const std::size_t hi = f[0] > f[1] ? 0 : 1;
+    CHECK(el[hi] > el[1 - hi]); // stiffer at higher frequency
+}

@@ -146,16 +146,25 @@ inline CyclicCase run_cyclic_case(const SampleData& prepared, const LawParameter
     // that brings it to a common step dt / safety, and dt is the largest for which the scaled
     // sample's lowest natural period 4 sqrt(M' / K_V) is still quasi_static_ratio x below the
     // load period, i.e. M' = multiplier x K_V (T / (4 ratio))^2.
+    // A tiny step: the probe only measures (the prepared step is for the true masses).
     Settings probe_settings = prepared.settings;
+    probe_settings.time_step = 1e-300;
     probe_settings.log = nullptr;
     std::vector<double> dt_body;
     double kv = 0.0, mass = 0.0;
     {
         Simulation<OilSandLaws> probe(prepared.assembly, laws, probe_settings);
+        // The test simulation is built (and checked against dt_crit) on neighbour lists found
+        // afresh before the saved ones are restored; a body can have a stiff candidate in one
+        // set that the other lacks (a grain within the skin of a grain), so each body's step is
+        // the shorter of the two.
+        dt_body = probe.body_critical_time_steps();
         restore(probe, prepared);
         std::tie(kv, mass) = internal::axial_stiffness_and_mass(probe, laws, box0.height());
         require(kv > 0.0, "cyclic test: the sample has no internal contacts to carry the load");
-        dt_body = probe.body_critical_time_steps();
+        const std::vector<double> restored = probe.body_critical_time_steps();
+        for (std::size_t b = 0; b < dt_body.size(); ++b)
+            dt_body[b] = std::min(dt_body[b], restored[b]);
     }
     const std::vector<double>& m0 = prepared.assembly.body_mass;
     const auto scaled_mass = [&](double dt) {
