@@ -25,3 +25,55 @@ if(VISCODEM_BUILD_EXAMPLES AND TARGET test_oil_sand_cyclic)
   set_tests_properties(oil_sand_cyclic_psd_checks PROPERTIES FIXTURES_REQUIRED psd_study
                        ENVIRONMENT VISCODEM_PSD_OUT=${_psd_out})
 endif()
+
+# Bad study configs: each must stop with a message that names the key (or says what went
+# wrong), before any work where the config alone shows it. The quick sample underneath.
+if(VISCODEM_BUILD_EXAMPLES)
+  set(_bad_dir ${PROJECT_BINARY_DIR}/oil_sand_cyclic_bad)
+  set(_bad_sample "[sample]
+image_png = \"${PROJECT_SOURCE_DIR}/data/oil_sand_micrograph.png\"
+labels_png = \"${PROJECT_SOURCE_DIR}/data/oil_sand_micrograph_grains.png\"
+meta_json = \"${PROJECT_SOURCE_DIR}/data/oil_sand_micrograph.json\"
+dsr_csv = \"${PROJECT_SOURCE_DIR}/data/bitumen_dsr.csv\"
+quick = true
+")
+  # name, top-level keys, [sample] extra lines (appended after the sample table), expected output
+  function(viscodem_bad_study name top extra expect)
+    # The keys of `top` replace the defaults (TOML refuses a key given twice).
+    set(_text "${top}\n")
+    foreach(_line "temperatures_C = [-30.0]" "frequencies_Hz = [10.0]" "cycles = 3"
+                  "skip_cycles = 1" "samples_per_cycle = 50" "vtk = false")
+      string(REGEX REPLACE " = .*" "" _key "${_line}")
+      if(NOT "\n${top}" MATCHES "\n${_key} =")
+        string(APPEND _text "${_line}\n")
+      endif()
+    endforeach()
+    file(WRITE ${_bad_dir}/${name}.toml "${_text}${_bad_sample}${extra}")
+    add_test(NAME oil_sand_cyclic_bad_${name}
+             COMMAND $<TARGET_FILE:oil_sand_cyclic> --config ${_bad_dir}/${name}.toml
+                     --out ${_bad_dir}/${name} ${ARGN})
+    set_tests_properties(oil_sand_cyclic_bad_${name} PROPERTIES
+                         PASS_REGULAR_EXPRESSION "${expect}" TIMEOUT 300)
+  endfunction()
+  viscodem_bad_study(negative_cycles "cycles = -1" "" "cycles must be in \\[2, 100000\\], got -1")
+  viscodem_bad_study(duplicate_temperature "temperatures_C = [-30.0, -30.0]" ""
+                     "temperatures_C lists -30 twice")
+  viscodem_bad_study(temperature_outside_data "temperatures_C = [-30.0, 100.0]" ""
+                     "temperatures_C entry 100: temperature_C = 100 degC is outside the range")
+  viscodem_bad_study(sample_temperature "" "temperature_C = 5.0\n"
+                     "sample.temperature_C is not used by the study")
+  viscodem_bad_study(not_quasi_static "quasi_static_ratio = 0.3" ""
+                     "quasi_static_ratio must be in \\[5, 10000\\], got 0.3")
+  viscodem_bad_study(missing_measured "measured_csv = \"no_such_file.csv\"" ""
+                     "measured_csv: cannot read")
+  viscodem_bad_study(quick_and_crop "" "[sample.micrograph]\ncrop_x_px = 5\n"
+                     "quick = true and the sample.micrograph.crop_._px keys both choose")
+  viscodem_bad_study(negative_hold_steps "" "[sample.consolidation]\nhold_steps = -1\n"
+                     "sample.consolidation.hold_steps must be in \\[0, 100000000\\], got -1")
+  viscodem_bad_study(test_before_prepare "" "" "run the prepare stage first" --stage test)
+  viscodem_bad_study(consolidation_not_converged "" "[sample.consolidation]\nmax_steps = 200\n"
+                     "consolidation at -30 degC did not converge in 200 steps")
+  # The platen through the sample: stopped with a diagnostic, the history up to there kept.
+  viscodem_bad_study(platen_through_sample "temperatures_C = [10.0]\namplitude_stress_Pa = 1e11" ""
+                     "unstable run stopped: cyclic test at 10 Hz stopped at t = .* is beyond max_strain")
+endif()

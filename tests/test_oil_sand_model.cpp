@@ -328,7 +328,54 @@ TEST_CASE("bad parameters and configs are refused with named errors") {
         Contains("unknown key 'radius'"), input_error);
     CHECK_THROWS_WITH_AS(read("psd_csv = 'athabasca_psd.csv'\ndsr_csv = 'bitumen_dsr.csv'\n"
                               "[quartz]\nnormal_stiffness_N_per_m = -4e9\n"),
-                         Contains("quartz normal_stiffness"), input_error);
+                         Contains("bad.toml: quartz.normal_stiffness_N_per_m must be in [0, "
+                                  "1e+16], got -4000000000"),
+                         input_error);
+    // Every number names its key; counts are checked before they are narrowed to unsigned.
+    const auto table = [&](const std::string& keys) {
+        return read("psd_csv = 'athabasca_psd.csv'\ndsr_csv = 'bitumen_dsr.csv'\n" + keys);
+    };
+    CHECK_THROWS_WITH_AS(table("[consolidation]\nhold_steps = -1\n"),
+                         Contains("consolidation.hold_steps must be in [0, 100000000], got -1"),
+                         input_error);
+    CHECK_THROWS_WITH_AS(table("[consolidation]\nmax_steps = 0\n"),
+                         Contains("consolidation.max_steps must be in [1, "), input_error);
+    CHECK_THROWS_WITH_AS(table("[consolidation]\nhistory_every = -3\n"),
+                         Contains("consolidation.history_every must be in [1, "), input_error);
+    CHECK_THROWS_WITH_AS(table("[consolidation]\ncontrol = 'walls'\n"),
+                         Contains("consolidation.control: consolidation control must be"),
+                         input_error);
+    CHECK_THROWS_WITH_AS(table("[quartz]\nfriction = -1\n"),
+                         Contains("quartz.friction must be in [0, 10], got -1"), input_error);
+    CHECK_THROWS_WITH_AS(table("[bitumen]\ndensity_kg_per_m3 = 0\n"),
+                         Contains("bitumen.density_kg_per_m3 must be > 0, got 0"), input_error);
+    CHECK_THROWS_WITH_AS(table("[bitumen]\nshift = 'foo'\n"),
+                         Contains("bitumen.shift: shift form must be"), input_error);
+    CHECK_THROWS_WITH_AS(table("[bitumen]\nwindow_lo_rad_s = 200\nwindow_hi_rad_s = 100\n"),
+                         Contains("bitumen.window_lo_rad_s = 200 must be below "
+                                  "bitumen.window_hi_rad_s = 100"),
+                         input_error);
+    CHECK_THROWS_WITH_AS(table("[water]\ncontact_angle_deg = nan\n"),
+                         Contains("water.contact_angle_deg must be in [0, 90], got nan"),
+                         input_error);
+    CHECK_THROWS_WITH_AS(table("pixel_size_m = -1\n"), Contains("pixel_size_m must be > 0, got -1"),
+                         input_error);
+    const auto image = [&](const std::string& keys) {
+        return read("image_png = 'oil_sand_micrograph.png'\ndsr_csv = 'bitumen_dsr.csv'\n"
+                    "pixel_size_m = 1e-5\n" +
+                    keys);
+    };
+    CHECK_THROWS_WITH_AS(image("[micrograph]\ncrop_x_px = -5\n"),
+                         Contains("micrograph.crop_x_px must be in [0, 1000000], got -5"),
+                         input_error);
+    CHECK_THROWS_WITH_AS(image("quick = true\n[micrograph]\ncrop_x_px = 5\n"),
+                         Contains("quick = true and the micrograph.crop_*_px keys both choose"),
+                         input_error);
+    CHECK_THROWS_WITH_AS(
+        image("[micrograph]\nquartz_min_radius_px = 9\nquartz_max_radius_px = 8\n"),
+        Contains("micrograph.quartz_min_radius_px = 9 exceeds "
+                 "micrograph.quartz_max_radius_px = 8"),
+        input_error);
     const auto psd = [&](const std::string& keys) {
         return read("psd_csv = 'athabasca_psd.csv'\ndsr_csv = 'bitumen_dsr.csv'\n[psd]\n" + keys);
     };

@@ -42,7 +42,7 @@ Settings read_settings(Config& cfg) {
     s.provenance = cfg.get_or<std::string>("data_provenance", shipped_provenance);
     auto& f = cfg.table("fit");
     s.fit.window = {f.get_or("window_lo_rad_s", 0.5), f.get_or("window_hi_rad_s", 500.0)};
-    s.fit.starts = f.get_or("starts", 8);
+    s.fit.starts = int(f.get_integer_in("starts", 8, 1, 1000));
     s.fit.bounds = {f.get_or("modulus_min_Pa", 0.0), f.get_or("modulus_max_Pa", 0.0),
                     f.get_or("viscosity_min_Pa_s", 0.0), f.get_or("viscosity_max_Pa_s", 0.0)};
     auto& m = cfg.table("master");
@@ -51,7 +51,7 @@ Settings read_settings(Config& cfg) {
     auto& p = cfg.table("predict");
     s.predict_C = p.get_or("temperatures_C", std::vector<double>{-30.0, 10.0});
     s.predict_window = {p.get_or("window_lo_rad_s", 10.0), p.get_or("window_hi_rad_s", 100.0)};
-    s.points_per_decade = p.get_or("points_per_decade", 10);
+    s.points_per_decade = int(p.get_integer_in("points_per_decade", 10, 1, 1000));
     auto& c = cfg.table("contact");
     s.contact = {c.get_or("bitumen_poisson_ratio", 0.35), c.get_or("thickness_m", 1.0),
                  c.get_or("quartz_young_modulus_Pa", 95e9), c.get_or("quartz_poisson_ratio", 0.08)};

@@ -98,7 +98,7 @@ int main(int argc, char** argv) try {
     const std::string formula = cfg.get_or<std::string>("formula", "willett");
     p.rupture = capillary::parse_rupture(cfg.get_or<std::string>("rupture", "lian"));
     const bool by_points = cfg.has("points"), by_list = cfg.has("gaps_m");
-    const int n = cfg.get_or("points", 0);
+    const int n = int(cfg.get_integer_in("points", 0, 2, 1000000));
     std::vector<double> gaps = cfg.get_or("gaps_m", std::vector<double>{});
     cfg.finish();
     if (by_points == by_list)

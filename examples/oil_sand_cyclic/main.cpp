@@ -28,16 +28,8 @@
 #include "viscodem/oilsand/run_config.hpp"
 
 using namespace viscodem;
+using flagship::tag;
 namespace fs = std::filesystem;
-
-namespace {
-std::string tag(double temperature, double frequency = -1.0) {
-    std::ostringstream s;
-    s << temperature << "C";
-    if (frequency > 0.0) s << "_" << frequency << "Hz";
-    return s.str();
-}
-} // namespace
 
 int main(int argc, char** argv) try {
     CLI::App app{"Oil-sand cyclic compression: |E*| and phase angle at several temperatures and "
@@ -60,28 +52,63 @@ int main(int argc, char** argv) try {
     const int threads = study.threads > 0 ? study.threads : flagship::available_threads();
     std::mutex print;
 
+    // Every temperature is calibrated first: one outside the DSR data stops the run before
+    // any sample is built.
+    std::vector<oilsand::BitumenCalibration> calibrations;
+    for (double T : study.temperatures) {
+        oilsand::OilSandParameters m = study.sample.model;
+        m.temperature_C = T;
+        try {
+            calibrations.push_back(oilsand::calibrate_bitumen(m));
+        } catch (const input_error& e) {
+            throw input_error(
+                detail::concat(config_path, ": temperatures_C entry ", T, ": ", e.what()));
+        }
+    }
+    // plot.py overlays out/measured.csv: the config's file, or none (not an earlier run's).
+    if (!study.measured_csv.empty())
+        fs::copy_file(study.measured_csv, dir + "measured.csv",
+                      fs::copy_options::overwrite_existing);
+    else
+        fs::remove(dir + "measured.csv");
+
     std::vector<flagship::Prepared> prepared(study.temperatures.size());
     flagship::parallel_for(prepared.size(), threads, [&](std::size_t k) {
         const double T = study.temperatures[k];
         oilsand::RunConfig rc = study.sample;
         rc.model.temperature_C = T;
-        const oilsand::BitumenCalibration cal = oilsand::calibrate_bitumen(rc.model);
+        const oilsand::BitumenCalibration& cal = calibrations[k];
         const std::string file = dir + "sample_" + tag(T) + ".vds";
-        flagship::Prepared p{T, cal, {}, {}, 0.0};
+        flagship::Prepared p;
+        p.temperature = T;
+        p.calibration = cal;
         if (stage != "test") {
             rc.consolidation.history_csv = dir + "consolidation_" + tag(T) + ".csv";
+            oilsand::OilSandSample sample = oilsand::build_sample(rc);
+            p.built = true;
+            p.map_fractions = sample.input_fractions;
+            p.particle_fractions = sample.sample_fractions;
             const oilsand::ConsolidationResult r =
-                oilsand::consolidate(oilsand::build_sample(rc), rc.model, cal, rc.consolidation);
+                oilsand::consolidate(std::move(sample), rc.model, cal, rc.consolidation);
             save_sample(r.state, file);
             flagship::write_prepared(dir + "prepared_" + tag(T) + ".toml", r);
             std::lock_guard lock(print);
             std::cout << "prepare " << T
                       << " degC: " << (r.converged ? "consolidated" : "NOT converged") << " in "
                       << r.steps << " steps, " << r.wall_seconds << " s" << std::endl;
+            // A sample that is not at the consolidation stress would creep into the test.
+            if (!r.converged)
+                throw std::runtime_error(detail::concat(
+                    "consolidation at ", T, " degC did not converge in ", r.steps,
+                    " steps (wall stresses ", r.wall_stress.bottom, ", ", r.wall_stress.right, ", ",
+                    r.wall_stress.top, ", ", r.wall_stress.left, " Pa against ",
+                    rc.consolidation.target_stress,
+                    " Pa): raise [sample.consolidation] max_steps or loosen its tolerance (", file,
+                    " and ", rc.consolidation.history_csv, " are kept)"));
             p.consolidation = r;
         }
-        p.state = load_sample(file);
         p.bridge_volume = flagship::read_bridge_volume(dir + "prepared_" + tag(T) + ".toml");
+        p.state = load_sample(file);
         prepared[k] = std::move(p);
     });
     if (stage == "prepare") return 0;
@@ -123,6 +150,10 @@ int main(int argc, char** argv) try {
     flagship::write_summary(dir, rows);
     flagship::write_report(dir + "report.md", study, prepared, rows, seconds);
     std::cout << "wrote " << dir << "summary.csv and report.md in " << seconds << " s\n";
+    for (const flagship::CaseRow& r : rows)
+        for (const std::string& f : flagship::failed_checks(r.result))
+            std::cerr << "oil_sand_cyclic: warning: " << r.temperature << " degC, "
+                      << r.result.frequency << " Hz: " << f << " (report.md)\n";
     return 0;
 } catch (const viscodem::instability_error& e) {
     std::cerr << "oil_sand_cyclic: unstable run stopped: " << e.what()

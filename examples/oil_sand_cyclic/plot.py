@@ -1,5 +1,6 @@
 #!/usr/bin/python3
 """Figures of the oil-sand cyclic study: plot.py OUT_DIR [MEASURED_CSV].
+MEASURED_CSV defaults to OUT_DIR/measured.csv, the config's measured_csv copied there by the run.
 
 strain_response.png  strain (and applied stress) vs time, per temperature and frequency
 modulus_phase.png    |E*| and phase angle vs frequency, both temperatures (measured overlaid)
@@ -51,7 +52,8 @@ def finish_modulus_phase(fig, a1, a2, xlabel, title, path):
 
 def main():
     out = sys.argv[1] if len(sys.argv) > 1 else "out/oil_sand_cyclic"
-    measured = sys.argv[2] if len(sys.argv) > 2 else None
+    # The run copies the config's measured_csv here (and removes an old one when none is given).
+    measured = sys.argv[2] if len(sys.argv) > 2 else os.path.join(out, "measured.csv")
     summary = read(os.path.join(out, "summary.csv"))
     cases = histories(out)
     temps = sorted({r["temperature_C"] for r in summary})

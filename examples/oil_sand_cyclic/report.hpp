@@ -1,12 +1,15 @@
 #pragma once
 // The flagship's config and outputs: what the study is, and how its results are written.
+#include <cmath>
 #include <cstddef>
 #include <exception>
 #include <filesystem>
 #include <fstream>
 #include <mutex>
+#include <set>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #ifdef _OPENMP
@@ -44,36 +47,72 @@ struct Study {
         measured_csv; ///< optional temperature_C,frequency_Hz,dynamic_modulus_Pa,phase_angle_deg
 };
 
+/// The file-name tag of a case: two entries with the same tag would write the same files.
+inline std::string tag(double temperature, double frequency = -1.0) {
+    std::ostringstream s;
+    s << temperature << "C";
+    if (frequency > 0.0) s << "_" << frequency << "Hz";
+    return s.str();
+}
+
 inline Study read_study(Config& cfg, const std::filesystem::path& base) {
     Study s;
     s.temperatures = cfg.get_or("temperatures_C", s.temperatures);
     s.frequencies = cfg.get_or("frequencies_Hz", s.frequencies);
     require(!s.temperatures.empty(), cfg.where() + ": temperatures_C is empty");
     require(!s.frequencies.empty(), cfg.where() + ": frequencies_Hz is empty");
-    for (double f : s.frequencies) require_positive("frequencies_Hz entry", f);
+    const auto check_entries = [&](const char* key, const std::vector<double>& v, double lo,
+                                   double hi, auto tag_of) {
+        std::set<std::string> seen;
+        for (double x : v) {
+            if (!(std::isfinite(x) && x >= lo && x <= hi))
+                throw input_error(detail::concat(cfg.where(), ": ", key, " entries must be in [",
+                                                 lo, ", ", hi, "], got ", x));
+            if (!seen.insert(tag_of(x)).second)
+                throw input_error(detail::concat(cfg.where(), ": ", key, " lists ", x,
+                                                 " twice (its cases would write the same files)"));
+        }
+    };
+    check_entries("temperatures_C", s.temperatures, -273.15, 1000.0,
+                  [](double T) { return tag(T); });
+    check_entries("frequencies_Hz", s.frequencies, 1e-6, 1e6, [](double f) { return tag(0.0, f); });
     oilsand::CyclicOptions& c = s.cyclic;
-    c.cycles = std::size_t(cfg.get_or("cycles", std::int64_t(c.cycles)));
-    c.skip_cycles = std::size_t(cfg.get_or("skip_cycles", std::int64_t(c.skip_cycles)));
-    c.samples_per_cycle =
-        std::size_t(cfg.get_or("samples_per_cycle", std::int64_t(c.samples_per_cycle)));
-    c.seating_stress = cfg.get_or("seating_stress_Pa", c.seating_stress);
-    c.amplitude = cfg.get_or("amplitude_stress_Pa", c.amplitude);
-    c.quasi_static_ratio = cfg.get_or("quasi_static_ratio", c.quasi_static_ratio);
-    c.safety_factor = cfg.get_or("safety_factor", c.safety_factor);
-    c.mass_scaling = cfg.get_or("mass_scaling", c.mass_scaling);
-    c.platen_mass = cfg.get_or("platen_mass_kg", c.platen_mass);
-    c.vtk_snapshots = std::size_t(cfg.get_or("vtk_snapshots", std::int64_t(c.vtk_snapshots)));
+    c.cycles = cfg.get_count("cycles", c.cycles, 2, 100000);
+    c.skip_cycles = cfg.get_count("skip_cycles", c.skip_cycles, 0, 100000);
+    c.samples_per_cycle = cfg.get_count("samples_per_cycle", c.samples_per_cycle, 20, 1000000);
+    c.seating_stress = cfg.get_in("seating_stress_Pa", c.seating_stress, 0.0, 1e12);
+    c.amplitude = cfg.get_in("amplitude_stress_Pa", c.amplitude, 1e-9, 1e12);
+    // Below a few natural periods per load period the platen and the grains' inertia are part
+    // of the measured response: not quasi-static.
+    c.quasi_static_ratio = cfg.get_in("quasi_static_ratio", c.quasi_static_ratio, 5.0, 1e4);
+    c.safety_factor = cfg.get_in("safety_factor", c.safety_factor, 1e-6, 1.0);
+    c.mass_scaling = cfg.get_in("mass_scaling", c.mass_scaling, 0.0, 1e6);
+    c.platen_mass = cfg.get_in("platen_mass_kg", c.platen_mass, 0.0, 1e30);
+    c.vtk_snapshots = cfg.get_count("vtk_snapshots", c.vtk_snapshots, 1, 10000);
     s.vtk = cfg.get_or("vtk", s.vtk);
-    s.threads = int(cfg.get_or("threads", std::int64_t(s.threads)));
-    require_non_negative("threads", double(s.threads));
+    s.threads = int(cfg.get_integer_in("threads", s.threads, 0, 4096));
     std::string measured = cfg.get_or<std::string>("measured_csv", "");
     if (!measured.empty()) {
         const std::filesystem::path q(measured);
         s.measured_csv = (q.is_absolute() ? q : base / q).lexically_normal().string();
+        // Read now, so that a wrong file stops the run before any work.
+        try {
+            const CsvTable m = CsvTable::read(s.measured_csv);
+            for (const char* col :
+                 {"temperature_C", "frequency_Hz", "dynamic_modulus_Pa", "phase_angle_deg"})
+                (void)m.values(col);
+        } catch (const input_error& e) {
+            throw input_error(detail::concat(cfg.where(), ": measured_csv: ", e.what()));
+        }
     }
     c.frequency = s.frequencies.front();
     c.validate();
-    s.sample = oilsand::read_run_config(cfg.table("sample"), base);
+    Config& sample = cfg.table("sample");
+    if (sample.has("temperature_C"))
+        throw input_error(detail::concat(cfg.where(), ": ", sample.path("temperature_C"),
+                                         " is not used by the study: give the temperatures in "
+                                         "temperatures_C"));
+    s.sample = oilsand::read_run_config(sample, base);
     cfg.finish();
     return s;
 }
@@ -110,6 +149,8 @@ struct Prepared {
     oilsand::ConsolidationResult consolidation; ///< filled when prepared in this run
     SampleData state;
     double bridge_volume = 0.0;
+    bool built = false; ///< the sample was built in this run (fractions below known)
+    viscodem::PhaseFractions map_fractions, particle_fractions;
 };
 
 /// What the test stage needs of the prepare stage beyond the sample file.
@@ -135,6 +176,9 @@ inline double read_bridge_volume(const std::string& path) {
     Config c = Config::load(path);
     const double v = c.get<double>("bridge_volume_m3");
     require_positive(path + ": bridge_volume_m3", v);
+    if (!c.get_or("converged", true))
+        throw input_error("'" + path +
+                          "': its consolidation did not converge; run the prepare stage again");
     return v;
 }
 
@@ -155,6 +199,43 @@ inline double mean_after(const std::vector<double>& v, std::size_t skip) {
 inline double strain_fit_residual(const dynamic::Summary& s) {
     const double a = s.lsq.strain.amplitude();
     return a > 0.0 ? s.lsq.strain.rms_residual / a : 0.0;
+}
+
+/// The checks a case must pass for its |E*| and phi to be a quasi-static material response;
+/// empty when all pass. The limits are the quick test's (tests/test_oil_sand_cyclic.cpp).
+inline std::vector<std::string> failed_checks(const oilsand::CyclicCase& c) {
+    std::vector<std::string> f;
+    if (!(c.inertia_ratio < 0.05))
+        f.push_back(
+            detail::concat("not quasi-static (inertia ratio ", c.inertia_ratio, " >= 0.05)"));
+    if (!(c.energy_balance_error < 0.02))
+        f.push_back(detail::concat("energy balance off by ", c.energy_balance_error, " (>= 0.02)"));
+    const double residual = strain_fit_residual(c.summary);
+    if (!(residual < 0.2))
+        f.push_back(detail::concat("strain not a sinusoid (fit residual ", residual,
+                                   " >= 0.2): phi is not a material phase"));
+    const double phi = c.summary.lsq.phase_deg;
+    if (!(phi > 0.0 && phi < 90.0))
+        f.push_back(detail::concat("lsq phase angle ", phi, " deg outside (0, 90)"));
+    return f;
+}
+
+inline std::string checks_text(const oilsand::CyclicCase& c) {
+    const auto f = failed_checks(c);
+    if (f.empty()) return "pass";
+    std::string t = "**FAIL**: ";
+    for (std::size_t k = 0; k < f.size(); ++k) t += (k ? "; " : "") + f[k];
+    return t;
+}
+
+/// Mass fractions [%] of bitumen and water among the solids and liquids of area fractions f.
+inline std::pair<double, double> mass_percent(const viscodem::PhaseFractions& f,
+                                              const oilsand::OilSandParameters& m) {
+    constexpr double water_density = 1000.0;
+    const double total =
+        f.quartz * m.quartz_density + f.bitumen * m.bitumen_density + f.water * water_density;
+    if (!(total > 0.0)) return {0.0, 0.0};
+    return {100.0 * f.bitumen * m.bitumen_density / total, 100.0 * f.water * water_density / total};
 }
 
 inline void write_summary(const std::string& dir, const std::vector<CaseRow>& rows) {
@@ -256,39 +337,91 @@ inline void write_report(const std::string& path, const Study& study,
       << "## Parameters and their sources\n\n| parameter | value | source |\n|---|---|---|\n"
       << "| sample | " << sample_text(study, prepared)
       << " | input (the shipped ones are SYNTHETIC, data/README.md) |\n"
-      << "| quartz k_n | " << quartz_stiffness_text(study, prepared)
-      << " | ASSUMED: " << m.quartz_to_bitumen_stiffness
-      << " x the bitumen-quartz Maxwell spring (at most real E t) |\n"
+      << "| quartz k_n | " << quartz_stiffness_text(study, prepared) << " | "
+      << (m.quartz_normal_stiffness > 0.0
+              ? std::string("config (quartz.normal_stiffness_N_per_m)")
+              : detail::concat("ASSUMED: ", m.quartz_to_bitumen_stiffness,
+                               " x the bitumen-quartz Maxwell spring (at most real E t)"))
+      << " |\n"
+      << "| quartz E, Poisson ratio (series spring of bitumen-quartz contacts) | "
+      << m.quartz_young_modulus << " Pa, " << m.quartz_poisson_ratio << " | standard, "
+      << "UNCONFIRMED (PHYSICS.md 9) |\n"
       << "| quartz k_n/k_t | " << m.quartz_stiffness_ratio << " | ASSUMED |\n"
       << "| quartz friction | " << m.quartz_friction << " | ASSUMED |\n"
       << "| quartz damping ratio | " << m.quartz_damping_ratio << " | ASSUMED |\n"
-      << "| wall k_n | as quartz, frictionless | ASSUMED |\n"
+      << "| wall k_n | "
+      << (m.wall_normal_stiffness > 0.0 ? detail::concat(m.wall_normal_stiffness, " N/m")
+                                        : std::string("as quartz"))
+      << ", damping ratio " << m.wall_damping_ratio << ", frictionless | "
+      << (m.wall_normal_stiffness > 0.0 ? "config" : "ASSUMED") << " |\n"
       << "| quartz density | " << m.quartz_density << " kg/m3 | standard |\n"
       << "| bitumen density | " << m.bitumen_density << " kg/m3 | AGS Rep. 57 |\n"
       << "| bitumen Burgers G1, eta1, G2, eta2 | per temperature below | fitted to SYNTHETIC DSR "
-         "data (Arrhenius master curve, window "
-      << m.window.lo_rad_s << "-" << m.window.hi_rad_s << " rad/s) |\n"
+         "data "
+      << std::filesystem::path(m.dsr_csv).filename().string() << " (" << calibrate::name(m.shift)
+      << " shift, reference " << m.reference_temperature_C << " degC, window " << m.window.lo_rad_s
+      << "-" << m.window.hi_rad_s << " rad/s), "
+      << (m.burgers_scheme == BurgersScheme::exact ? "exact" : "central") << " Burgers update |\n"
+      << "| bitumen disc radius | " << m.bitumen_disc_radius << " m | ASSUMED (resolution) |\n"
       << "| bitumen Poisson ratio | " << m.bitumen_poisson_ratio << " | ASSUMED |\n"
       << "| bitumen friction, bond gap | " << m.bitumen_friction << ", " << m.bond_gap_ratio
       << " R | ASSUMED |\n"
       << "| water surface tension, contact angle | " << m.surface_tension << " N/m, "
       << m.contact_angle_deg << " deg | standard, ASSUMED |\n"
+      << "| water bridge depth (out of plane) | " << m.bridge_depth << " m | ASSUMED |\n"
       << "| thickness t | " << m.thickness << " m | ASSUMED (PFC2D unit thickness) |\n"
       << "| consolidation stress | " << study.sample.consolidation.target_stress
       << " Pa | ASSUMED |\n"
       << "| seating stress, amplitude | " << study.cyclic.seating_stress << ", "
       << study.cyclic.amplitude << " Pa | ASSUMED |\n"
-      << "| cycles (skipped) | " << study.cyclic.cycles << " (" << study.cyclic.skip_cycles
-      << ") | config |\n\n";
+      << "| cycles (skipped), samples per cycle | " << study.cyclic.cycles << " ("
+      << study.cyclic.skip_cycles << "), " << study.cyclic.samples_per_cycle << " | config |\n"
+      << "| time step safety dt/dt_crit, load period / natural period | "
+      << study.cyclic.safety_factor << ", " << study.cyclic.quasi_static_ratio << " | config |\n"
+      << "| mass scaling multiplier, platen mass | "
+      << (study.cyclic.mass_scaling > 0.0 ? detail::concat(study.cyclic.mass_scaling)
+                                          : std::string("automatic"))
+      << ", "
+      << (study.cyclic.platen_mass > 0.0 ? detail::concat(study.cyclic.platen_mass, " kg")
+                                         : std::string("automatic"))
+      << " | config |\n\n";
+    o << "## Sample phase fractions\n\nBy area; mass percentages of bitumen and water over "
+         "quartz + bitumen + water, against the study's 14.5 % and 2.2 % (PHYSICS.md 9). The map "
+         "is the (cropped or drawn) phase image, the particles are what the DEM sample holds "
+         "(water: its pixels, carried by bridges).\n\n"
+      << "| T [degC] | of | quartz | bitumen | water | air | bitumen [% mass] | water [% mass] "
+         "|\n|---|---|---|---|---|---|---|---|\n";
+    for (const Prepared& p : prepared) {
+        if (!p.built) {
+            o << "| " << p.temperature << " | sample of an earlier prepare stage | | | | | | |\n";
+            continue;
+        }
+        for (const auto& [what, f] :
+             {std::pair{"map", p.map_fractions}, std::pair{"particles", p.particle_fractions}}) {
+            const auto [b, w] = mass_percent(f, m);
+            o << "| " << p.temperature << " | " << what << " | " << f.quartz << " | " << f.bitumen
+              << " | " << f.water << " | " << f.air << " | " << b << " | " << w << " |\n";
+        }
+    }
+    o << "\n";
     o << "## Bitumen calibration and consolidation per temperature\n\n"
       << "| T [degC] | G1 [Pa] | eta1 [Pa s] | G2 [Pa] | eta2 [Pa s] | fit max rel. error | bridge "
-         "volume [m3] |\n|---|---|---|---|---|---|---|\n";
+         "volume [m3] | consolidation | wall stresses bottom, right, top, left [Pa] | dt/dt_crit "
+         "|\n|---|---|---|---|---|---|---|---|---|---|\n";
     for (const Prepared& p : prepared) {
         const auto& f = p.calibration.fit;
+        const auto& r = p.consolidation;
         o << "| " << p.temperature << " | " << f.shear.maxwell_stiffness << " | "
           << f.shear.maxwell_viscosity << " | " << f.shear.kelvin_stiffness << " | "
           << f.shear.kelvin_viscosity << " | " << f.max_relative_error << " | " << p.bridge_volume
-          << " |\n";
+          << " | ";
+        if (p.built)
+            o << (r.converged ? "converged" : "**NOT converged**") << " in " << r.steps
+              << " steps | " << r.wall_stress.bottom << ", " << r.wall_stress.right << ", "
+              << r.wall_stress.top << ", " << r.wall_stress.left << " | " << r.dt_over_dt_crit
+              << " |\n";
+        else
+            o << "earlier prepare stage (prepared_" << tag(p.temperature) << ".toml) | | |\n";
     }
     o << "\n## Cases: quasi-static check, time step, energy\n\n"
       << "Mass scaling is chosen per case so that the load period is "
@@ -302,8 +435,8 @@ inline void write_report(const std::string& path, const Study& study,
       << "| T [degC] | f [Hz] | mass scaling | platen mass [kg] | dt [s] | dt/dt_crit | T_load/T_n "
          "| "
          "inertia ratio | platen work [J] | stored + dissipated [J] | energy error | mass "
-         "rescalings | mass scaling at end | steps | wall [s] |\n"
-         "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+         "rescalings | mass scaling at end | steps | wall [s] | checks |\n"
+         "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     for (const CaseRow& r : rows) {
         const auto& c = r.result;
         o << "| " << r.temperature << " | " << c.frequency << " | " << c.mass_scaling << " | "
@@ -311,8 +444,11 @@ inline void write_report(const std::string& path, const Study& study,
           << c.load_period_over_natural << " | " << c.inertia_ratio << " | " << c.platen_work
           << " | " << c.stored_change + c.dissipated << " | " << c.energy_balance_error << " | "
           << c.mass_rescalings << " | " << c.mass_scaling_final << " | " << c.steps << " | "
-          << c.wall_seconds << " |\n";
+          << c.wall_seconds << " | " << checks_text(c) << " |\n";
     }
+    o << "\nChecks: inertia ratio < 0.05 (quasi-static), energy error < 0.02, strain fit "
+         "residual < 0.2 (a steady sinusoidal response) and 0 < phi_lsq < 90 deg; a case that "
+         "fails one is reported, not a material property.\n";
     o << "\n## Results\n\n| T [degC] | f [Hz] | abs(E*) peak [Pa] | phi peak [deg] | abs(E*) lsq "
          "[Pa] | "
          "phi lsq [deg] | loop work [J/m3] | dissipated [J/m3] | strain per cycle | strain in "

@@ -7,6 +7,8 @@
 //   double k = cfg.table("normal").get<double>("maxwell_stiffness_N_per_m");  // required
 //   cfg.finish();                                      // unknown keys -> input_error
 // Needs toml++ (Debian libtomlplusplus-dev; link tomlplusplus::tomlplusplus).
+#include <cmath>
+#include <cstdint>
 #include <map>
 #include <memory>
 #include <optional>
@@ -63,6 +65,41 @@ public:
             return fallback;
         }
         return read<T>(key);
+    }
+    /// An optional finite number in [lo, hi]; a given value outside is an error naming the key
+    /// and the value (the fallback is taken as it is).
+    double get_in(const std::string& key, double fallback, double lo, double hi) {
+        if (!has(key)) return get_or(key, fallback);
+        const double v = read<double>(key);
+        if (!(std::isfinite(v) && v >= lo && v <= hi))
+            throw input_error(detail::concat(where_, ": ", path(key), " must be in [", lo, ", ", hi,
+                                             "], got ", v));
+        return v;
+    }
+    /// An optional finite number > 0 (strictly).
+    double get_positive(const std::string& key, double fallback) {
+        if (!has(key)) return get_or(key, fallback);
+        const double v = read<double>(key);
+        if (!(std::isfinite(v) && v > 0.0))
+            throw input_error(detail::concat(where_, ": ", path(key), " must be > 0, got ", v));
+        return v;
+    }
+    /// An optional integer in [lo, hi], checked before it is narrowed (a negative count would
+    /// otherwise wrap around to a huge unsigned one).
+    std::int64_t get_integer_in(const std::string& key, std::int64_t fallback, std::int64_t lo,
+                                std::int64_t hi) {
+        if (!has(key)) return get_or(key, fallback);
+        const auto v = read<std::int64_t>(key);
+        if (v < lo || v > hi)
+            throw input_error(detail::concat(where_, ": ", path(key), " must be in [", lo, ", ", hi,
+                                             "], got ", v));
+        return v;
+    }
+    /// An optional count (size_t) in [lo, hi].
+    std::size_t get_count(const std::string& key, std::size_t fallback, std::size_t lo,
+                          std::size_t hi) {
+        return std::size_t(
+            get_integer_in(key, std::int64_t(fallback), std::int64_t(lo), std::int64_t(hi)));
     }
     /// A sub-table, owned by this config; missing gives an empty one (its keys take their
     /// defaults). finish() of the parent checks it too.

@@ -60,6 +60,9 @@ struct CyclicOptions {
     std::string vtk_dir{};     ///< VTK snapshots of the last cycle; empty: none
     std::string vtk_prefix = "case";
     std::size_t vtk_snapshots = 8; ///< over the last cycle
+    /// |strain| above this stops the run: the platen went through the sample or the sample
+    /// flew apart (a response no modulus describes).
+    double max_strain = 0.5;
 
     void validate() const {
         require_positive("frequency_Hz", frequency);
@@ -75,6 +78,8 @@ struct CyclicOptions {
                 detail::concat("safety_factor must be in (0, 1], got ", safety_factor));
         require_non_negative("mass_scaling", mass_scaling);
         require_non_negative("platen_mass_kg", platen_mass);
+        require(max_strain > 0.0 && max_strain <= 1.0,
+                detail::concat("max_strain must be in (0, 1], got ", max_strain));
     }
 };
 
@@ -290,6 +295,18 @@ inline CyclicCase run_cyclic_case(const SampleData& prepared, const LawParameter
                                          std::fabs(force_sum / double(summed)) / force_amplitude);
         stress_sum = strain_sum = force_sum = 0.0;
         summed = 0;
+        // Checked per sample, so that the history up to here is on file when the run stops.
+        const auto stop = [&](const std::string& what) {
+            if (history) history->row({t, s, e});
+            throw instability_error(
+                detail::concat("cyclic test at ", o.frequency, " Hz stopped at t = ", t,
+                               " s: ", what, " (seating ", o.seating_stress, " Pa, amplitude ",
+                               o.amplitude, " Pa; the history so far is kept)"));
+        };
+        if (!std::isfinite(s) || !std::isfinite(e)) stop("the stress or the strain is not finite");
+        if (std::fabs(e) > o.max_strain)
+            stop(detail::concat("strain ", e, " is beyond max_strain ", o.max_strain,
+                                ": the platen went through the sample or it flew apart"));
         out.time.push_back(t);
         out.stress.push_back(s);
         out.strain.push_back(e);

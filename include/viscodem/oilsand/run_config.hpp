@@ -3,6 +3,7 @@
 // key). Relative paths are resolved against the config file's folder. Exactly one of psd_csv and
 // image_png; unknown keys are an error.
 #include <filesystem>
+#include <limits>
 #include <string>
 
 #include "viscodem/io/config.hpp"
@@ -40,118 +41,137 @@ inline RunConfig read_run_config(Config& cfg, const std::filesystem::path& base)
                                          ": give exactly one of 'psd_csv' and "
                                          "'image_png' (got ",
                                          r.psd_csv.empty() ? "neither" : "both", ")"));
-    r.pixel_size = cfg.get_or("pixel_size_m", 0.0);
+    // Every number is checked here against the key it came from (the options' own validate()
+    // name their fields, not the config's keys). The ranges are the physical ones; a
+    // temperature outside the DSR data is refused by the calibration.
+    constexpr double inf = std::numeric_limits<double>::infinity();
+    r.pixel_size = cfg.get_positive("pixel_size_m", 0.0);
     r.quick = cfg.get_or("quick", false);
     OilSandParameters& m = r.model;
-    m.temperature_C = cfg.get_or("temperature_C", m.temperature_C);
-    m.bitumen_disc_radius = cfg.get_or("bitumen_disc_radius_m", m.bitumen_disc_radius);
+    m.temperature_C = cfg.get_in("temperature_C", m.temperature_C, -273.15, 1000.0);
+    m.bitumen_disc_radius = cfg.get_positive("bitumen_disc_radius_m", m.bitumen_disc_radius);
     m.dsr_csv = path("dsr_csv");
     if (m.dsr_csv.empty())
         throw input_error(detail::concat(cfg.where(), ": missing key 'dsr_csv'"));
-    m.thickness = cfg.get_or("thickness_m", m.thickness);
+    m.thickness = cfg.get_positive("thickness_m", m.thickness);
     ConsolidationOptions& c = r.consolidation;
-    c.target_stress = cfg.get_or("target_stress_Pa", c.target_stress);
+    c.target_stress = cfg.get_positive("target_stress_Pa", c.target_stress);
 
     auto& q = cfg.table("quartz");
-    m.quartz_normal_stiffness = q.get_or("normal_stiffness_N_per_m", m.quartz_normal_stiffness);
-    m.quartz_stiffness_ratio = q.get_or("stiffness_ratio", m.quartz_stiffness_ratio);
+    m.quartz_normal_stiffness =
+        q.get_in("normal_stiffness_N_per_m", m.quartz_normal_stiffness, 0.0, 1e16);
+    m.quartz_stiffness_ratio = q.get_positive("stiffness_ratio", m.quartz_stiffness_ratio);
     m.quartz_to_bitumen_stiffness =
-        q.get_or("to_bitumen_stiffness_ratio", m.quartz_to_bitumen_stiffness);
-    m.quartz_friction = q.get_or("friction", m.quartz_friction);
-    m.quartz_damping_ratio = q.get_or("damping_ratio", m.quartz_damping_ratio);
-    m.quartz_density = q.get_or("density_kg_per_m3", m.quartz_density);
-    m.quartz_young_modulus = q.get_or("young_modulus_Pa", m.quartz_young_modulus);
-    m.quartz_poisson_ratio = q.get_or("poisson_ratio", m.quartz_poisson_ratio);
+        q.get_positive("to_bitumen_stiffness_ratio", m.quartz_to_bitumen_stiffness);
+    m.quartz_friction = q.get_in("friction", m.quartz_friction, 0.0, 10.0);
+    m.quartz_damping_ratio = q.get_in("damping_ratio", m.quartz_damping_ratio, 0.0, 1.0);
+    m.quartz_density = q.get_positive("density_kg_per_m3", m.quartz_density);
+    m.quartz_young_modulus = q.get_positive("young_modulus_Pa", m.quartz_young_modulus);
+    m.quartz_poisson_ratio = q.get_in("poisson_ratio", m.quartz_poisson_ratio, -1.0, 0.5);
     auto& w = cfg.table("wall");
-    m.wall_normal_stiffness = w.get_or("normal_stiffness_N_per_m", m.wall_normal_stiffness);
-    m.wall_damping_ratio = w.get_or("damping_ratio", m.wall_damping_ratio);
+    m.wall_normal_stiffness =
+        w.get_in("normal_stiffness_N_per_m", m.wall_normal_stiffness, 0.0, 1e16);
+    m.wall_damping_ratio = w.get_in("damping_ratio", m.wall_damping_ratio, 0.0, 1.0);
     auto& b = cfg.table("bitumen");
-    m.reference_temperature_C = b.get_or("reference_temperature_C", m.reference_temperature_C);
-    m.shift = calibrate::parse_shift_form(b.get_or<std::string>("shift", "arrhenius"));
-    m.window = {b.get_or("window_lo_rad_s", m.window.lo_rad_s),
-                b.get_or("window_hi_rad_s", m.window.hi_rad_s)};
-    m.bitumen_poisson_ratio = b.get_or("poisson_ratio", m.bitumen_poisson_ratio);
-    m.bitumen_friction = b.get_or("friction", m.bitumen_friction);
-    m.bond_gap_ratio = b.get_or("bond_gap_ratio", m.bond_gap_ratio);
-    m.bitumen_density = b.get_or("density_kg_per_m3", m.bitumen_density);
+    m.reference_temperature_C =
+        b.get_in("reference_temperature_C", m.reference_temperature_C, -273.15, 1000.0);
+    {
+        const std::string shift = b.get_or<std::string>("shift", "arrhenius");
+        try {
+            m.shift = calibrate::parse_shift_form(shift);
+        } catch (const input_error& e) {
+            throw input_error(detail::concat(cfg.where(), ": ", b.path("shift"), ": ", e.what()));
+        }
+    }
+    m.window = {b.get_positive("window_lo_rad_s", m.window.lo_rad_s),
+                b.get_positive("window_hi_rad_s", m.window.hi_rad_s)};
+    if (!(m.window.lo_rad_s < m.window.hi_rad_s))
+        throw input_error(detail::concat(cfg.where(), ": ", b.path("window_lo_rad_s"), " = ",
+                                         m.window.lo_rad_s, " must be below ",
+                                         b.path("window_hi_rad_s"), " = ", m.window.hi_rad_s));
+    m.bitumen_poisson_ratio = b.get_in("poisson_ratio", m.bitumen_poisson_ratio, -1.0, 0.5);
+    m.bitumen_friction = b.get_in("friction", m.bitumen_friction, 0.0, 10.0);
+    m.bond_gap_ratio = b.get_in("bond_gap_ratio", m.bond_gap_ratio, 0.0, 10.0);
+    m.bitumen_density = b.get_positive("density_kg_per_m3", m.bitumen_density);
     const std::string scheme = b.get_or<std::string>("scheme", "central");
     if (scheme != "central" && scheme != "exact")
-        throw input_error(detail::concat(cfg.where(),
-                                         ": bitumen.scheme must be \"central\" or "
-                                         "\"exact\", got \"",
-                                         scheme, "\""));
+        throw input_error(detail::concat(cfg.where(), ": ", b.path("scheme"),
+                                         " must be \"central\" or \"exact\", got \"", scheme,
+                                         "\""));
     m.burgers_scheme = scheme == "exact" ? BurgersScheme::exact : BurgersScheme::central;
     auto& wa = cfg.table("water");
-    m.surface_tension = wa.get_or("surface_tension_N_per_m", m.surface_tension);
-    m.contact_angle_deg = wa.get_or("contact_angle_deg", m.contact_angle_deg);
-    m.bridge_depth = wa.get_or("bridge_depth_m", m.bridge_depth);
+    m.surface_tension = wa.get_positive("surface_tension_N_per_m", m.surface_tension);
+    m.contact_angle_deg = wa.get_in("contact_angle_deg", m.contact_angle_deg, 0.0, 90.0);
+    m.bridge_depth = wa.get_positive("bridge_depth_m", m.bridge_depth);
 
     auto& s = cfg.table("consolidation");
-    c.safety_factor = s.get_or("safety_factor", c.safety_factor);
-    c.local_damping = s.get_or("local_damping", c.local_damping);
-    c.gain_factor = s.get_or("gain_factor", c.gain_factor);
-    c.max_velocity = s.get_or("max_velocity_m_per_s", c.max_velocity);
-    c.tolerance = s.get_or("tolerance", c.tolerance);
-    c.kinetic_ratio = s.get_or("kinetic_ratio", c.kinetic_ratio);
-    c.hold_steps = std::size_t(s.get_or("hold_steps", std::int64_t(c.hold_steps)));
-    c.max_steps = std::size_t(s.get_or("max_steps", std::int64_t(c.max_steps)));
+    c.safety_factor = s.get_in("safety_factor", c.safety_factor, 1e-6, 1.0);
+    c.local_damping = s.get_in("local_damping", c.local_damping, 0.0, 1.0);
+    c.gain_factor = s.get_in("gain_factor", c.gain_factor, 1e-6, 1.0);
+    c.max_velocity = s.get_positive("max_velocity_m_per_s", c.max_velocity);
+    c.tolerance = s.get_in("tolerance", c.tolerance, 1e-9, 1.0);
+    c.kinetic_ratio = s.get_in("kinetic_ratio", c.kinetic_ratio, 1e-15, 1.0);
+    c.hold_steps = s.get_count("hold_steps", c.hold_steps, 0, 100000000);
+    c.max_steps = s.get_count("max_steps", c.max_steps, 1, 10000000000);
     c.mass_scaling = s.get_or("mass_scaling", c.mass_scaling);
-    c.relaxation_times = s.get_or("relaxation_times", c.relaxation_times);
-    c.relaxation_steps =
-        std::size_t(s.get_or("relaxation_steps", std::int64_t(c.relaxation_steps)));
-    c.max_mass_scaling = s.get_or("max_mass_scaling", c.max_mass_scaling);
-    c.control = parse_wall_control(s.get_or<std::string>("control", "platens"));
-    c.platen_mass = s.get_or("platen_mass_kg", c.platen_mass);
-    c.platen_damping = s.get_or("platen_damping", c.platen_damping);
-    c.history_every = std::size_t(s.get_or("history_every", std::int64_t(c.history_every)));
+    c.relaxation_times = s.get_in("relaxation_times", c.relaxation_times, 0.0, 1e6);
+    c.relaxation_steps = s.get_count("relaxation_steps", c.relaxation_steps, 1, 1000000000);
+    c.max_mass_scaling = s.get_in("max_mass_scaling", c.max_mass_scaling, 1.0, 1e20);
+    {
+        const std::string control = s.get_or<std::string>("control", "platens");
+        try {
+            c.control = parse_wall_control(control);
+        } catch (const input_error& e) {
+            throw input_error(detail::concat(cfg.where(), ": ", s.path("control"), ": ", e.what()));
+        }
+    }
+    c.platen_mass = s.get_in("platen_mass_kg", c.platen_mass, 0.0, inf);
+    c.platen_damping = s.get_in("platen_damping", c.platen_damping, 0.0, 0.999);
+    c.history_every = s.get_count("history_every", c.history_every, 1, 1000000000);
 
     auto& im = cfg.table("micrograph");
     MicrographOptions& mo = r.micrograph;
-    mo.quartz_fill.max_radius = im.get_or("quartz_max_radius_px", mo.quartz_fill.max_radius);
-    mo.quartz_fill.min_radius = im.get_or("quartz_min_radius_px", mo.quartz_fill.min_radius);
-    mo.quartz_fill.max_pebbles = im.get_or("quartz_max_pebbles", mo.quartz_fill.max_pebbles);
-    mo.bitumen_min_fraction = im.get_or("bitumen_min_fraction", mo.bitumen_min_fraction);
-    mo.bridge_gap_px = im.get_or("bridge_gap_px", mo.bridge_gap_px);
-    mo.crop_x = im.get_or("crop_x_px", 0);
-    mo.crop_y = im.get_or("crop_y_px", 0);
-    mo.crop_width = im.get_or("crop_width_px", 0);
-    mo.crop_height = im.get_or("crop_height_px", 0);
+    mo.quartz_fill.max_radius =
+        im.get_in("quartz_max_radius_px", mo.quartz_fill.max_radius, 0.5, 10000.0);
+    mo.quartz_fill.min_radius =
+        im.get_in("quartz_min_radius_px", mo.quartz_fill.min_radius, 0.5, 10000.0);
+    if (mo.quartz_fill.min_radius > mo.quartz_fill.max_radius)
+        throw input_error(detail::concat(
+            cfg.where(), ": ", im.path("quartz_min_radius_px"), " = ", mo.quartz_fill.min_radius,
+            " exceeds ", im.path("quartz_max_radius_px"), " = ", mo.quartz_fill.max_radius));
+    mo.quartz_fill.max_pebbles =
+        int(im.get_integer_in("quartz_max_pebbles", mo.quartz_fill.max_pebbles, 1, 4096));
+    mo.bitumen_min_fraction = im.get_in("bitumen_min_fraction", mo.bitumen_min_fraction, 0.0, 1.0);
+    mo.bridge_gap_px = im.get_in("bridge_gap_px", mo.bridge_gap_px, 0.0, 1000.0);
+    mo.crop_x = int(im.get_integer_in("crop_x_px", 0, 0, 1000000));
+    mo.crop_y = int(im.get_integer_in("crop_y_px", 0, 0, 1000000));
+    mo.crop_width = int(im.get_integer_in("crop_width_px", 0, 0, 1000000));
+    mo.crop_height = int(im.get_integer_in("crop_height_px", 0, 0, 1000000));
+    const bool crop_given = im.has("crop_x_px") || im.has("crop_y_px") || im.has("crop_width_px") ||
+                            im.has("crop_height_px");
+    if (r.quick && crop_given)
+        throw input_error(detail::concat(cfg.where(), ": ", cfg.path("quick"), " = true and the ",
+                                         im.path("crop_*_px"),
+                                         " keys both choose the crop: give one of them"));
     auto& ps = cfg.table("psd");
     r.psd.seed = std::uint64_t(ps.get_or("seed", std::int64_t(r.psd.seed)));
-    // Each [psd] key checked here by its own name (the options' own checks name their fields).
-    const auto out_of_range = [&](const char* key, auto v, auto lo, auto hi) {
-        return input_error(detail::concat(cfg.where(), ": ", ps.path(key), " must be in [", lo,
-                                          ", ", hi, "], got ", v));
-    };
-    const auto psd_number = [&](const char* key, double fallback, double lo, double hi) {
-        const double v = ps.get_or(key, fallback);
-        if (!(v >= lo && v <= hi)) throw out_of_range(key, v, lo, hi);
-        return v;
-    };
-    const auto psd_integer = [&](const char* key, std::int64_t fallback, std::int64_t lo,
-                                 std::int64_t hi) {
-        const std::int64_t v = ps.get_or(key, fallback);
-        if (v < lo || v > hi) throw out_of_range(key, v, lo, hi);
-        return v;
-    };
-    r.psd.grains = std::size_t(psd_integer("grains", std::int64_t(r.psd.grains), 4, 40000));
-    r.psd.aspect = psd_number("aspect", r.psd.aspect, 0.05, 20.0);
-    r.psd.pixel_size = psd_number("pixel_size_m", r.psd.pixel_size, 1e-9, 1.0);
-    r.psd.water_film_px = psd_number("water_film_px", r.psd.water_film_px, 1.0, 100.0);
+    r.psd.grains = ps.get_count("grains", r.psd.grains, 4, 40000);
+    r.psd.aspect = ps.get_in("aspect", r.psd.aspect, 0.05, 20.0);
+    r.psd.pixel_size = ps.get_in("pixel_size_m", r.psd.pixel_size, 1e-9, 1.0);
+    r.psd.water_film_px = ps.get_in("water_film_px", r.psd.water_film_px, 1.0, 100.0);
     GrainShapeOptions& gs = r.psd.shapes;
-    gs.count = std::size_t(psd_integer("shapes", std::int64_t(gs.count), 0, 1000));
-    gs.aspect_min = psd_number("grain_aspect_min", gs.aspect_min, 0.05, 1.0);
-    gs.aspect_max = psd_number("grain_aspect_max", gs.aspect_max, 0.05, 1.0);
+    gs.count = ps.get_count("shapes", gs.count, 0, 1000);
+    gs.aspect_min = ps.get_in("grain_aspect_min", gs.aspect_min, 0.05, 1.0);
+    gs.aspect_max = ps.get_in("grain_aspect_max", gs.aspect_max, 0.05, 1.0);
     if (gs.aspect_min > gs.aspect_max)
         throw input_error(detail::concat(cfg.where(), ": ", ps.path("grain_aspect_min"), " = ",
                                          gs.aspect_min, " exceeds ", ps.path("grain_aspect_max"),
                                          " = ", gs.aspect_max));
-    gs.roughness = psd_number("grain_roughness", gs.roughness, 0.0, 0.15);
-    gs.max_pebbles = int(psd_integer("grain_max_pebbles", gs.max_pebbles, 2, 64));
+    gs.roughness = ps.get_in("grain_roughness", gs.roughness, 0.0, 0.15);
+    gs.max_pebbles = int(ps.get_integer_in("grain_max_pebbles", gs.max_pebbles, 2, 64));
     gs.seed = std::uint64_t(ps.get_or("shape_seed", std::int64_t(gs.seed)));
     cfg.finish();
-    if (!r.psd_csv.empty() &&
-        (r.quick || mo.crop_x || mo.crop_y || mo.crop_width || mo.crop_height))
+    if (!r.psd_csv.empty() && (r.quick || crop_given))
         throw input_error(detail::concat(cfg.where(), ": ", cfg.path("quick"), " and the ",
                                          im.path("crop_*_px"),
                                          " keys apply to image_png only, not to psd_csv (the "
@@ -160,7 +180,6 @@ inline RunConfig read_run_config(Config& cfg, const std::filesystem::path& base)
     m.validate();
     c.validate();
     r.psd.validate();
-    require(r.pixel_size >= 0.0, detail::concat("pixel_size_m must be > 0, got ", r.pixel_size));
     if (!r.image_png.empty() && r.meta_json.empty())
         require_positive(detail::concat(cfg.where(), ": pixel_size_m (needed without meta_json)"),
                          r.pixel_size);
