@@ -140,7 +140,7 @@ TEST_CASE("cyclic options are checked by name") {
 // the contact dissipation. At 10 degC the very soft synthetic bitumen (G1 ~ 3e5 Pa, Maxwell time
 // 5 ms) has been squeezed out of the grain contacts by the first loading and the quartz skeleton
 // carries the load: nearly elastic (phi ~ 3 deg), |E*| independent of frequency within the
-// scatter of grain rearrangements (this sample +7 % from 3 to 10 Hz, the default crop -7 %), a
+// scatter of grain rearrangements (this sample +7 % from 3 to 10 Hz, the default crop -10 %), a
 // strain that is not a pure sinusoid (the peak lag strays from the fitted phase by a few degrees
 // either way) and a compaction that stores part of each cycle's work (docs/oil-sand.md).
 TEST_CASE("quick oil-sand study: trends and consistency of the measured moduli" * doctest::skip()) {

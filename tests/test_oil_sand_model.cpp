@@ -15,6 +15,7 @@
 #include "viscodem/io/config.hpp"
 #include "viscodem/io/sample_file.hpp"
 #include "viscodem/oilsand/consolidate.hpp"
+#include "viscodem/oilsand/cyclic.hpp"
 #include "viscodem/oilsand/model.hpp"
 #include "viscodem/oilsand/run_config.hpp"
 
@@ -408,4 +409,31 @@ TEST_CASE("bad parameters and configs are refused with named errors") {
                               "[micrograph]\ncrop_width_px = 100\n"),
                          Contains("micrograph.crop_*_px keys apply to image_png only"),
                          input_error);
+}
+
+// Issue 7's quasi-static criterion on the oil-sand sample itself (the lattice test in
+// test_oil_sand_cyclic.cpp has no grains to rearrange): the quick sample at -30 degC, 10 Hz,
+// the study's quasi_static_ratio 15, once with the automatic scaled mass and once with half of
+// it. |E*| and phi_lsq within 2 %.
+TEST_CASE("halving the mass scaling on the quick oil-sand sample changes |E*| and phi by <= 2 %") {
+    const Prepared& p = prepare(-30.0);
+    const auto run = [&](double multiplier) {
+        return run_cyclic_case(p.result.state, p.result.laws,
+                               {.frequency = 10.0,
+                                .cycles = 4,
+                                .skip_cycles = 2,
+                                .samples_per_cycle = 100,
+                                .quasi_static_ratio = 15.0,
+                                .mass_scaling = multiplier});
+    };
+    const CyclicCase automatic = run(0.0), half = run(0.5);
+    MESSAGE("|E*| lsq ", automatic.summary.lsq.modulus, " -> ", half.summary.lsq.modulus,
+            " Pa, phi lsq ", automatic.summary.lsq.phase_deg, " -> ", half.summary.lsq.phase_deg,
+            " deg, mass scaling ", automatic.mass_scaling, " -> ", half.mass_scaling);
+    CHECK(half.mass_scaling == doctest::Approx(0.5 * automatic.mass_scaling).epsilon(0.01));
+    CHECK(half.summary.lsq.modulus == doctest::Approx(automatic.summary.lsq.modulus).epsilon(0.02));
+    CHECK(half.summary.lsq.phase_deg ==
+          doctest::Approx(automatic.summary.lsq.phase_deg).epsilon(0.02));
+    CHECK(half.summary.peak_modulus_detrended.mean ==
+          doctest::Approx(automatic.summary.peak_modulus_detrended.mean).epsilon(0.02));
 }
