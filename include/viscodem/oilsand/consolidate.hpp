@@ -367,7 +367,6 @@ inline ConsolidationResult consolidate(OilSandSample sample, const OilSandParame
     const Settings settings{.time_step = out.time_step, .max_initial_overlap = 0.2, .log = nullptr};
     // The wall velocity cap keeps its impact stress (~ v sqrt(k m)) under density scaling.
     const double cap = o.max_velocity / std::sqrt(out.mass_scaling_max);
-    (void)cap;
     const auto finish = [&](auto& sim) {
         internal::run_consolidation(sim, o, out);
         // True masses back; the test stage's step from them.
