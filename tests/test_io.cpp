@@ -18,6 +18,7 @@
 #include <unistd.h>
 
 #include "viscodem/contact/linear.hpp"
+#include "viscodem/io/config.hpp"
 #include "viscodem/io/csv.hpp"
 #include "viscodem/io/history.hpp"
 #include "viscodem/io/progress.hpp"
@@ -296,4 +297,31 @@ TEST_CASE("progress: rate, ETA and the expected-duration rule, on a simulated cl
         CHECK_THROWS_WITH_AS(Progress({.min_duration_s = -1.0}),
                              doctest::Contains("min_duration_s"), input_error);
     }
+}
+
+TEST_CASE("Config's range getters name the key and the value, and check counts before narrowing") {
+    Config cfg = Config::parse("a = 2.5\nn = -1\nbig = 5000000000\nx = nan\nz = 0\n"
+                               "[t]\nk = 7\n",
+                               "c.toml");
+    using doctest::Contains;
+    CHECK(cfg.get_in("a", 0.0, 0.0, 3.0) == 2.5);
+    CHECK_THROWS_WITH_AS(cfg.get_in("a", 0.0, 0.0, 1.0),
+                         Contains("c.toml: a must be in [0, 1], got 2.5"), input_error);
+    CHECK_THROWS_WITH_AS(cfg.get_in("x", 0.0, -1e300, 1e300), Contains("x must be in"),
+                         input_error);
+    CHECK_THROWS_WITH_AS(cfg.get_positive("z", 1.0), Contains("c.toml: z must be > 0, got 0"),
+                         input_error);
+    CHECK_THROWS_WITH_AS(cfg.get_count("n", 3, 0, 10), Contains("n must be in [0, 10], got -1"),
+                         input_error);
+    CHECK_THROWS_WITH_AS(cfg.get_integer_in("big", 0, 0, 1000000000),
+                         Contains("big must be in [0, 1000000000], got 5000000000"), input_error);
+    CHECK_THROWS_WITH_AS(cfg.get_in("n", 0.0, 0.0, 1.0), Contains("n must be in [0, 1], got -1"),
+                         input_error);
+    // Absent keys take the fallback as given (0 often means "automatic").
+    CHECK(cfg.get_positive("absent", 0.0) == 0.0);
+    CHECK(cfg.get_count("absent_count", 7, 1, 5) == 7);
+    CHECK_THROWS_WITH_AS(cfg.table("t").get_count("k", 1, 1, 5),
+                         Contains("t.k must be in [1, 5], got 7"), input_error);
+    CHECK_THROWS_WITH_AS(cfg.get_count("a", 1, 0, 5), Contains("'a' must be an integer"),
+                         input_error);
 }

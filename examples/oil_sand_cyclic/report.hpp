@@ -372,6 +372,12 @@ inline void write_report(const std::string& path, const Study& study,
       << "| thickness t | " << m.thickness << " m | ASSUMED (PFC2D unit thickness) |\n"
       << "| consolidation stress | " << study.sample.consolidation.target_stress
       << " Pa | ASSUMED |\n"
+      << "| consolidation: control, local damping, wall tolerance, duration | "
+      << (study.sample.consolidation.control == oilsand::WallControl::platens ? "platens" : "servo")
+      << ", " << study.sample.consolidation.local_damping << ", "
+      << study.sample.consolidation.tolerance << ", at least "
+      << study.sample.consolidation.relaxation_times
+      << " bitumen Maxwell times | ASSUMED (PFC local damping 0.7) |\n"
       << "| seating stress, amplitude | " << study.cyclic.seating_stress << ", "
       << study.cyclic.amplitude << " Pa | ASSUMED |\n"
       << "| cycles (skipped), samples per cycle | " << study.cyclic.cycles << " ("
