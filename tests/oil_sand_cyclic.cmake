@@ -57,9 +57,9 @@ quick = true
   endfunction()
   viscodem_bad_study(negative_cycles "cycles = -1" "" "cycles must be in \\[2, 100000\\], got -1")
   viscodem_bad_study(duplicate_temperature "temperatures_C = [-30.0, -30.0]" ""
-                     "temperatures_C lists -30 twice")
+                     "temperatures_C lists -30 and -30, which name the same output files")
   viscodem_bad_study(temperature_outside_data "temperatures_C = [-30.0, 100.0]" ""
-                     "temperatures_C entry 100: temperature_C = 100 degC is outside the range")
+                     "calibrating the bitumen for temperatures_C entry 100: temperature_C = 100 degC is outside the range")
   viscodem_bad_study(sample_temperature "" "temperature_C = 5.0\n"
                      "sample.temperature_C is not used by the study")
   viscodem_bad_study(not_quasi_static "quasi_static_ratio = 0.3" ""

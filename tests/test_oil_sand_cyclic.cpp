@@ -129,6 +129,22 @@ TEST_CASE("cyclic options are checked by name") {
           std::string::npos);
     CHECK(message({.frequency = 5.0, .amplitude = 0.0}).find("amplitude_stress_Pa must be > 0") !=
           std::string::npos);
+    CHECK(message({.frequency = 5.0, .max_strain = 0.0}).find("max_strain must be in (0, 1]") !=
+          std::string::npos);
+}
+
+TEST_CASE("a platen driven through the sample stops the run with a diagnostic") {
+    const LawParameters laws = lattice_laws();
+    const SampleData d = lattice_sample(laws);
+    // 1e8 Pa on columns whose modulus is ~1e6 Pa: the strain passes 0.5 within the first cycle.
+    CHECK_THROWS_WITH_AS(run_cyclic_case(d, laws,
+                                         {.frequency = 5.0,
+                                          .seating_stress = 1e3,
+                                          .amplitude = 1e8,
+                                          .cycles = 2,
+                                          .skip_cycles = 0,
+                                          .samples_per_cycle = 50}),
+                         doctest::Contains("is beyond max_strain 0.5"), instability_error);
 }
 
 // Run by tests/oil_sand_cyclic.cmake on the output of `oil_sand_cyclic --config quick.toml`
@@ -180,11 +196,11 @@ TEST_CASE("quick oil-sand study: trends and consistency of the measured moduli" 
 
 // Run by tests/oil_sand_cyclic.cmake on the output of `oil_sand_cyclic --config
 // tests/psd_cyclic.toml`: the sieve-curve sample (about 30 grains) at -30 degC, 10 and 3 Hz.
-// This run is what showed that the test stage must scale each body for the neighbour lists found
-// afresh as well as for the saved ones (run_cyclic_case): it stopped at the step check. On a sample
-// this small the grains still rearrange in the measured cycles (at 3 Hz the per-cycle modulus rises
-// by a third, strain fit residual 0.42), so the peak lag is compared with the fitted phase only
-// within 10 degrees (seen: 8.8 at 10 Hz).
+// A sample this small has grains within the skin of grains in the neighbour lists found afresh
+// but not in the saved ones: the test stage must scale each body for both (run_cyclic_case). On a
+// sample this small the grains still rearrange in the measured cycles (at 3 Hz the per-cycle
+// modulus rises by a third, strain fit residual 0.42), so the peak lag is compared with the fitted
+// phase only within 10 degrees (seen: 8.8 at 10 Hz).
 TEST_CASE("sieve-curve sample through the cyclic stage: consistency and trends" * doctest::skip()) {
     const char* dir = std::getenv("VISCODEM_PSD_OUT");
     REQUIRE(dir != nullptr);

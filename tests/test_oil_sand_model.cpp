@@ -359,8 +359,8 @@ TEST_CASE("bad parameters and configs are refused with named errors") {
     CHECK_THROWS_WITH_AS(table("[water]\ncontact_angle_deg = nan\n"),
                          Contains("water.contact_angle_deg must be in [0, 90], got nan"),
                          input_error);
-    CHECK_THROWS_WITH_AS(table("pixel_size_m = -1\n"), Contains("pixel_size_m must be > 0, got -1"),
-                         input_error);
+    CHECK_THROWS_WITH_AS(table("pixel_size_m = -1\n"),
+                         Contains("pixel_size_m must be in [0, 1], got -1"), input_error);
     const auto image = [&](const std::string& keys) {
         return read("image_png = 'oil_sand_micrograph.png'\ndsr_csv = 'bitumen_dsr.csv'\n"
                     "pixel_size_m = 1e-5\n" +

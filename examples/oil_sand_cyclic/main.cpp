@@ -61,15 +61,17 @@ int main(int argc, char** argv) try {
         try {
             calibrations.push_back(oilsand::calibrate_bitumen(m));
         } catch (const input_error& e) {
-            throw input_error(
-                detail::concat(config_path, ": temperatures_C entry ", T, ": ", e.what()));
+            throw input_error(detail::concat(config_path,
+                                             ": calibrating the bitumen for temperatures_C entry ",
+                                             T, ": ", e.what()));
         }
     }
     // plot.py overlays out/measured.csv: the config's file, or none (not an earlier run's).
-    if (!study.measured_csv.empty())
-        fs::copy_file(study.measured_csv, dir + "measured.csv",
-                      fs::copy_options::overwrite_existing);
-    else
+    if (!study.measured_csv.empty()) {
+        const fs::path copy = dir + "measured.csv";
+        if (!(fs::exists(copy) && fs::equivalent(study.measured_csv, copy)))
+            fs::copy_file(study.measured_csv, copy, fs::copy_options::overwrite_existing);
+    } else
         fs::remove(dir + "measured.csv");
 
     std::vector<flagship::Prepared> prepared(study.temperatures.size());

@@ -5,8 +5,8 @@
 #include <exception>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <mutex>
-#include <set>
 #include <sstream>
 #include <string>
 #include <utility>
@@ -63,14 +63,16 @@ inline Study read_study(Config& cfg, const std::filesystem::path& base) {
     require(!s.frequencies.empty(), cfg.where() + ": frequencies_Hz is empty");
     const auto check_entries = [&](const char* key, const std::vector<double>& v, double lo,
                                    double hi, auto tag_of) {
-        std::set<std::string> seen;
+        std::map<std::string, double> seen;
         for (double x : v) {
             if (!(std::isfinite(x) && x >= lo && x <= hi))
                 throw input_error(detail::concat(cfg.where(), ": ", key, " entries must be in [",
                                                  lo, ", ", hi, "], got ", x));
-            if (!seen.insert(tag_of(x)).second)
-                throw input_error(detail::concat(cfg.where(), ": ", key, " lists ", x,
-                                                 " twice (its cases would write the same files)"));
+            const auto [it, fresh] = seen.emplace(tag_of(x), x);
+            if (!fresh)
+                throw input_error(detail::concat(cfg.where(), ": ", key, " lists ", it->second,
+                                                 " and ", x, ", which name the same output files (",
+                                                 it->first, ")"));
         }
     };
     check_entries("temperatures_C", s.temperatures, -273.15, 1000.0,
@@ -178,7 +180,8 @@ inline double read_bridge_volume(const std::string& path) {
     require_positive(path + ": bridge_volume_m3", v);
     if (!c.get_or("converged", true))
         throw input_error("'" + path +
-                          "': its consolidation did not converge; run the prepare stage again");
+                          "': its consolidation did not converge; prepare again with a larger "
+                          "[sample.consolidation] max_steps or a looser tolerance");
     return v;
 }
 
@@ -202,7 +205,8 @@ inline double strain_fit_residual(const dynamic::Summary& s) {
 }
 
 /// The checks a case must pass for its |E*| and phi to be a quasi-static material response;
-/// empty when all pass. The limits are the quick test's (tests/test_oil_sand_cyclic.cpp).
+/// empty when all pass. Inertia and energy: the quick test's limits; the strain fit residual
+/// 0.2: above the largest of a default-run case whose peak and fitted phase agree (0.17).
 inline std::vector<std::string> failed_checks(const oilsand::CyclicCase& c) {
     std::vector<std::string> f;
     if (!(c.inertia_ratio < 0.05))

@@ -295,7 +295,7 @@ void run_consolidation(Sim& sim, const ConsolidationOptions& o, ConsolidationRes
                     "consolidation blew up at step ", s.step_count(), " (t = ", s.time(),
                     " s): a wall stress is ", v, " Pa, above ", o.blow_up_factor, " x the target ",
                     o.target_stress, " Pa; dt/dt_crit = ", out.dt_over_dt_crit,
-                    ". Lower safety_factor or max_velocity_m_per_s."));
+                    ". Lower safety_factor (with control = \"servo\" also max_velocity_m_per_s)."));
         }
     };
     if (!o.history_csv.empty()) {

@@ -298,10 +298,10 @@ inline CyclicCase run_cyclic_case(const SampleData& prepared, const LawParameter
         // Checked per sample, so that the history up to here is on file when the run stops.
         const auto stop = [&](const std::string& what) {
             if (history) history->row({t, s, e});
-            throw instability_error(
-                detail::concat("cyclic test at ", o.frequency, " Hz stopped at t = ", t,
-                               " s: ", what, " (seating ", o.seating_stress, " Pa, amplitude ",
-                               o.amplitude, " Pa; the history so far is kept)"));
+            throw instability_error(detail::concat(
+                "cyclic test at ", o.frequency, " Hz stopped at t = ", t, " s: ", what,
+                " (seating ", o.seating_stress, " Pa, amplitude ", o.amplitude, " Pa",
+                history ? "; the history so far is kept in " + o.history_csv : std::string(), ")"));
         };
         if (!std::isfinite(s) || !std::isfinite(e)) stop("the stress or the strain is not finite");
         if (std::fabs(e) > o.max_strain)

@@ -45,7 +45,7 @@ inline RunConfig read_run_config(Config& cfg, const std::filesystem::path& base)
     // name their fields, not the config's keys). The ranges are the physical ones; a
     // temperature outside the DSR data is refused by the calibration.
     constexpr double inf = std::numeric_limits<double>::infinity();
-    r.pixel_size = cfg.get_positive("pixel_size_m", 0.0);
+    r.pixel_size = cfg.get_in("pixel_size_m", 0.0, 0.0, 1.0); // 0: from meta_json
     r.quick = cfg.get_or("quick", false);
     OilSandParameters& m = r.model;
     m.temperature_C = cfg.get_in("temperature_C", m.temperature_C, -273.15, 1000.0);
@@ -141,14 +141,18 @@ inline RunConfig read_run_config(Config& cfg, const std::filesystem::path& base)
             " exceeds ", im.path("quartz_max_radius_px"), " = ", mo.quartz_fill.max_radius));
     mo.quartz_fill.max_pebbles =
         int(im.get_integer_in("quartz_max_pebbles", mo.quartz_fill.max_pebbles, 1, 4096));
-    mo.bitumen_min_fraction = im.get_in("bitumen_min_fraction", mo.bitumen_min_fraction, 0.0, 1.0);
+    mo.bitumen_min_fraction = im.get_in("bitumen_min_fraction", mo.bitumen_min_fraction, 1e-9, 1.0);
     mo.bridge_gap_px = im.get_in("bridge_gap_px", mo.bridge_gap_px, 0.0, 1000.0);
     mo.crop_x = int(im.get_integer_in("crop_x_px", 0, 0, 1000000));
     mo.crop_y = int(im.get_integer_in("crop_y_px", 0, 0, 1000000));
     mo.crop_width = int(im.get_integer_in("crop_width_px", 0, 0, 1000000));
     mo.crop_height = int(im.get_integer_in("crop_height_px", 0, 0, 1000000));
-    const bool crop_given = im.has("crop_x_px") || im.has("crop_y_px") || im.has("crop_width_px") ||
-                            im.has("crop_height_px");
+    const bool crop_given = mo.crop_x || mo.crop_y || mo.crop_width || mo.crop_height;
+    if (!r.psd_csv.empty() && (r.quick || crop_given))
+        throw input_error(detail::concat(cfg.where(), ": ", cfg.path("quick"), " and the ",
+                                         im.path("crop_*_px"),
+                                         " keys apply to image_png only, not to psd_csv (the "
+                                         "PSD sample is cut from its packing)"));
     if (r.quick && crop_given)
         throw input_error(detail::concat(cfg.where(), ": ", cfg.path("quick"), " = true and the ",
                                          im.path("crop_*_px"),
@@ -171,11 +175,6 @@ inline RunConfig read_run_config(Config& cfg, const std::filesystem::path& base)
     gs.max_pebbles = int(ps.get_integer_in("grain_max_pebbles", gs.max_pebbles, 2, 64));
     gs.seed = std::uint64_t(ps.get_or("shape_seed", std::int64_t(gs.seed)));
     cfg.finish();
-    if (!r.psd_csv.empty() && (r.quick || crop_given))
-        throw input_error(detail::concat(cfg.where(), ": ", cfg.path("quick"), " and the ",
-                                         im.path("crop_*_px"),
-                                         " keys apply to image_png only, not to psd_csv (the "
-                                         "PSD sample is cut from its packing)"));
 
     m.validate();
     c.validate();
