@@ -10,18 +10,20 @@
 //   2. every bitumen contact (Burgers, bitumen-bitumen, -quartz, -water) starts engaged with its
 //      initial overlap as its stress-free reference: bitumen is a continuum the overlapping
 //      discs represent, so a film carries no force until it is deformed;
-//   3. the four box walls are placed on the box; a servo (gain alpha, velocity cap) brings them
-//      to the target with local damping alpha = 0.7, stopped by ConsolidationStop.
+//   3. the four box walls are placed on the box and driven to the target, with local damping
+//      alpha = 0.7 on the bodies: by default as stress-controlled platens with mass
+//      (boundary/platen.hpp; the target ramps up over one bitumen Maxwell time), or with
+//      control = servo by a PFC-style servo (gain alpha, velocity cap); stopped by
+//      ConsolidationStop.
 // So the run starts from zero force. A guard stops a run whose wall stress passes
 // blow_up_factor x target (an instability_error naming the step); non-finite states are caught by
 // the engine; the history CSV keeps every row written before.
 //
-// Time step: dt = safety x dt_crit. With mass_scaling, dt_crit is first raised by density
-// scaling (PFC): every body whose own critical step sqrt(m / K) is below the quantile
-// mass_scaling_quantile of all bodies gets its mass and inertia multiplied up to reach it
-// (quasi-static consolidation does not depend on inertia). True masses are put back before the
-// state is captured; the captured settings carry the test-stage time step safety x dt_crit
-// with true masses.
+// Time step: dt = safety x dt_crit. With mass_scaling, every mass and inertia is multiplied by
+// one factor (uniform density scaling, capped at max_mass_scaling) so that relaxation_times
+// bitumen Maxwell times take about relaxation_steps steps (quasi-static consolidation does not
+// depend on inertia). True masses are put back before the state is captured; the captured
+// settings carry the test-stage time step safety x dt_crit with true masses.
 #include <algorithm>
 #include <array>
 #include <chrono>
