@@ -112,6 +112,28 @@ TEST_CASE("halving the mass scaling changes |E*| and phi by at most 2 %") {
     CHECK(half.summary.lsq.phase_deg == rel_approx(automatic.summary.lsq.phase_deg).epsilon(0.02));
 }
 
+TEST_CASE("failed_checks passes a steady lattice case and names each check a case fails") {
+    const CyclicCase ok = lattice_case(5.0);
+    CHECK(failed_checks(ok).empty());
+    const auto first = [](CyclicCase c) {
+        const auto f = failed_checks(c);
+        return f.size() == 1 ? f.front() : std::string("not exactly one failure");
+    };
+    CyclicCase c = ok;
+    c.inertia_ratio = 0.06;
+    CHECK(first(c).find("not quasi-static (inertia ratio 0.06 >= 0.05)") != std::string::npos);
+    c = ok;
+    c.energy_balance_error = 0.03;
+    CHECK(first(c).find("energy balance off by 0.03") != std::string::npos);
+    c = ok;
+    c.summary.lsq.strain.rms_residual = 0.5 * c.summary.lsq.strain.amplitude();
+    CHECK(first(c).find("strain not a sinusoid (fit residual 0.5 >= 0.2)") != std::string::npos);
+    c = ok;
+    c.summary.lsq.phase_deg = -3.0;
+    CHECK(first(c).find("lsq phase angle -3 deg outside (0, 90)") != std::string::npos);
+    CHECK(failed_checks(ok, {.inertia_ratio = 0.5 * ok.inertia_ratio}).size() == 1);
+}
+
 TEST_CASE("cyclic options are checked by name") {
     const LawParameters laws = lattice_laws();
     const SampleData d = lattice_sample(laws);

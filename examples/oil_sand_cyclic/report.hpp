@@ -196,33 +196,8 @@ inline double mean_after(const std::vector<double>& v, std::size_t skip) {
     return v.size() > skip ? s / double(v.size() - skip) : 0.0;
 }
 
-/// Root mean square residual of the strain's "sinusoid + drift" fit over its amplitude: how far
-/// the response is from linear viscoelastic, and why the peak lag (which sees every harmonic)
-/// can differ from the fitted phase (the fundamental's).
-inline double strain_fit_residual(const dynamic::Summary& s) {
-    const double a = s.lsq.strain.amplitude();
-    return a > 0.0 ? s.lsq.strain.rms_residual / a : 0.0;
-}
-
-/// The checks a case must pass for its |E*| and phi to be a quasi-static material response;
-/// empty when all pass. Inertia and energy: the quick test's limits; the strain fit residual
-/// 0.2: above the largest of a default-run case whose peak and fitted phase agree (0.17).
-inline std::vector<std::string> failed_checks(const oilsand::CyclicCase& c) {
-    std::vector<std::string> f;
-    if (!(c.inertia_ratio < 0.05))
-        f.push_back(
-            detail::concat("not quasi-static (inertia ratio ", c.inertia_ratio, " >= 0.05)"));
-    if (!(c.energy_balance_error < 0.02))
-        f.push_back(detail::concat("energy balance off by ", c.energy_balance_error, " (>= 0.02)"));
-    const double residual = strain_fit_residual(c.summary);
-    if (!(residual < 0.2))
-        f.push_back(detail::concat("strain not a sinusoid (fit residual ", residual,
-                                   " >= 0.2): phi is not a material phase"));
-    const double phi = c.summary.lsq.phase_deg;
-    if (!(phi > 0.0 && phi < 90.0))
-        f.push_back(detail::concat("lsq phase angle ", phi, " deg outside (0, 90)"));
-    return f;
-}
+using oilsand::failed_checks;
+using oilsand::strain_fit_residual;
 
 inline std::string checks_text(const oilsand::CyclicCase& c) {
     const auto f = failed_checks(c);

@@ -355,4 +355,41 @@ inline CyclicCase run_cyclic_case(const SampleData& prepared, const LawParameter
     return out;
 }
 
+/// Root mean square residual of the strain's "sinusoid + drift" fit over its amplitude: how far
+/// the response is from linear viscoelastic, and why the peak lag (which sees every harmonic)
+/// can differ from the fitted phase (the fundamental's).
+inline double strain_fit_residual(const dynamic::Summary& s) {
+    const double a = s.lsq.strain.amplitude();
+    return a > 0.0 ? s.lsq.strain.rms_residual / a : 0.0;
+}
+
+/// What a case must meet for its |E*| and phi to be a quasi-static material response. Inertia
+/// and energy: the quick test's limits; the strain fit residual: above the largest of a
+/// default-run case whose peak and fitted phases agree (0.17).
+struct CaseCheckLimits {
+    double inertia_ratio = 0.05;
+    double energy_balance_error = 0.02;
+    double strain_fit_residual = 0.2;
+};
+
+/// The checks `c` fails, each as a sentence; empty when it passes them all (phi_lsq must also
+/// lie in (0, 90) deg).
+inline std::vector<std::string> failed_checks(const CyclicCase& c, const CaseCheckLimits& l = {}) {
+    std::vector<std::string> f;
+    if (!(c.inertia_ratio < l.inertia_ratio))
+        f.push_back(detail::concat("not quasi-static (inertia ratio ", c.inertia_ratio,
+                                   " >= ", l.inertia_ratio, ")"));
+    if (!(c.energy_balance_error < l.energy_balance_error))
+        f.push_back(detail::concat("energy balance off by ", c.energy_balance_error,
+                                   " (>= ", l.energy_balance_error, ")"));
+    const double residual = strain_fit_residual(c.summary);
+    if (!(residual < l.strain_fit_residual))
+        f.push_back(detail::concat("strain not a sinusoid (fit residual ", residual, " >= ",
+                                   l.strain_fit_residual, "): phi is not a material phase"));
+    const double phi = c.summary.lsq.phase_deg;
+    if (!(phi > 0.0 && phi < 90.0))
+        f.push_back(detail::concat("lsq phase angle ", phi, " deg outside (0, 90)"));
+    return f;
+}
+
 } // namespace viscodem::oilsand
