@@ -77,3 +77,31 @@ quick = true
   viscodem_bad_study(platen_through_sample "temperatures_C = [10.0]\namplitude_stress_Pa = 1e11" ""
                      "unstable run stopped: cyclic test at 10 Hz stopped at t = .* is beyond max_strain")
 endif()
+
+# A saved sample belongs to the [sample] section it was prepared from: the test stage refuses
+# one prepared from another (here: another consolidation stress).
+if(VISCODEM_BUILD_EXAMPLES)
+  set(_stage_dir ${_bad_dir}/stages)
+  set(_stage_top "temperatures_C = [-30.0]\nfrequencies_Hz = [10.0]\ncycles = 3\nskip_cycles = 1
+samples_per_cycle = 50\nvtk = false\n")
+  file(WRITE ${_bad_dir}/stage_prepare.toml "${_stage_top}${_bad_sample}")
+  file(WRITE ${_bad_dir}/stage_other_sample.toml
+       "${_stage_top}${_bad_sample}target_stress_Pa = 2e5\n")
+  add_test(NAME oil_sand_cyclic_stage_prepare
+           COMMAND $<TARGET_FILE:oil_sand_cyclic> --config ${_bad_dir}/stage_prepare.toml
+                   --out ${_stage_dir} --stage prepare)
+  set_tests_properties(oil_sand_cyclic_stage_prepare PROPERTIES FIXTURES_SETUP prepared_quick
+                       TIMEOUT 300)
+  add_test(NAME oil_sand_cyclic_bad_test_on_other_sample
+           COMMAND $<TARGET_FILE:oil_sand_cyclic> --config ${_bad_dir}/stage_other_sample.toml
+                   --out ${_stage_dir} --stage test)
+  set_tests_properties(oil_sand_cyclic_bad_test_on_other_sample PROPERTIES
+                       FIXTURES_REQUIRED prepared_quick TIMEOUT 300
+                       PASS_REGULAR_EXPRESSION "was prepared from another \\[sample\\] section")
+  # The same config's test stage runs on the saved sample.
+  add_test(NAME oil_sand_cyclic_stage_test
+           COMMAND $<TARGET_FILE:oil_sand_cyclic> --config ${_bad_dir}/stage_prepare.toml
+                   --out ${_stage_dir} --stage test)
+  set_tests_properties(oil_sand_cyclic_stage_test PROPERTIES FIXTURES_REQUIRED prepared_quick
+                       TIMEOUT 300)
+endif()

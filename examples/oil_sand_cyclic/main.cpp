@@ -93,7 +93,8 @@ int main(int argc, char** argv) try {
             const oilsand::ConsolidationResult r =
                 oilsand::consolidate(std::move(sample), rc.model, cal, rc.consolidation);
             save_sample(r.state, file);
-            flagship::write_prepared(dir + "prepared_" + tag(T) + ".toml", r);
+            flagship::write_prepared(dir + "prepared_" + tag(T) + ".toml", r,
+                                     study.sample_fingerprint);
             std::lock_guard lock(print);
             std::cout << "prepare " << T
                       << " degC: " << (r.converged ? "consolidated" : "NOT converged") << " in "
@@ -109,7 +110,8 @@ int main(int argc, char** argv) try {
                     " and ", rc.consolidation.history_csv, " are kept)"));
             p.consolidation = r;
         }
-        p.bridge_volume = flagship::read_bridge_volume(dir + "prepared_" + tag(T) + ".toml");
+        p.bridge_volume = flagship::read_bridge_volume(dir + "prepared_" + tag(T) + ".toml",
+                                                       study.sample_fingerprint);
         p.state = load_sample(file);
         prepared[k] = std::move(p);
     });

@@ -2,6 +2,7 @@
 // The flagship's config and outputs: what the study is, and how its results are written.
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 #include <exception>
 #include <filesystem>
 #include <fstream>
@@ -45,6 +46,9 @@ struct Study {
     int threads = 0; ///< cases (and temperatures) run at once; 0: one per core
     std::string
         measured_csv; ///< optional temperature_C,frequency_Hz,dynamic_modulus_Pa,phase_angle_deg
+    /// FNV-1a of the [sample] table's canonical text: a saved sample belongs to this config only
+    /// if its prepared_<T>C.toml has the same.
+    std::string sample_fingerprint;
 };
 
 /// The file-name tag of a case: two entries with the same tag would write the same files.
@@ -114,6 +118,13 @@ inline Study read_study(Config& cfg, const std::filesystem::path& base) {
         throw input_error(detail::concat(cfg.where(), ": ", sample.path("temperature_C"),
                                          " is not used by the study: give the temperatures in "
                                          "temperatures_C"));
+    {
+        std::uint64_t h = 1469598103934665603ull;
+        for (unsigned char ch : sample.canonical_text()) h = (h ^ ch) * 1099511628211ull;
+        std::ostringstream hex;
+        hex << std::hex << h;
+        s.sample_fingerprint = hex.str();
+    }
     s.sample = oilsand::read_run_config(sample, base);
     cfg.finish();
     return s;
@@ -156,11 +167,13 @@ struct Prepared {
 };
 
 /// What the test stage needs of the prepare stage beyond the sample file.
-inline void write_prepared(const std::string& path, const oilsand::ConsolidationResult& r) {
+inline void write_prepared(const std::string& path, const oilsand::ConsolidationResult& r,
+                           const std::string& sample_fingerprint) {
     std::ofstream out(path);
     out.precision(17);
     out << "# prepare stage of oil_sand_cyclic\n"
         << "bridge_volume_m3 = " << r.bridge_volume << "\n"
+        << "sample_config = \"" << sample_fingerprint << "\"\n"
         << "steps = " << r.steps << "\n"
         << "converged = " << (r.converged ? "true" : "false") << "\n"
         << "time_step_s = " << r.time_step << "\n"
@@ -172,12 +185,17 @@ inline void write_prepared(const std::string& path, const oilsand::Consolidation
         << "wall_seconds = " << r.wall_seconds << "\n";
 }
 
-inline double read_bridge_volume(const std::string& path) {
+inline double read_bridge_volume(const std::string& path, const std::string& sample_fingerprint) {
     if (!std::filesystem::exists(path))
         throw input_error("missing '" + path + "': run the prepare stage first (--stage prepare)");
     Config c = Config::load(path);
     const double v = c.get<double>("bridge_volume_m3");
     require_positive(path + ": bridge_volume_m3", v);
+    const std::string saved = c.get_or<std::string>("sample_config", "");
+    if (saved != sample_fingerprint)
+        throw input_error("'" + path +
+                          "' was prepared from another [sample] section than this config's: run "
+                          "the prepare stage again (--stage prepare or all)");
     if (!c.get_or("converged", true))
         throw input_error("'" + path +
                           "': its consolidation did not converge; prepare again with a larger "

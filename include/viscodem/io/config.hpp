@@ -13,6 +13,7 @@
 #include <memory>
 #include <optional>
 #include <set>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -129,6 +130,13 @@ public:
         for (const auto& [k, c] : children_) c->finish();
     }
     const std::string& where() const { return where_; }
+    /// The table as TOML text, keys sorted: equal for equal content however it was written
+    /// (a fingerprint of the inputs a saved state came from).
+    std::string canonical_text() const {
+        std::ostringstream out;
+        out << toml::toml_formatter(*table_);
+        return out.str();
+    }
     std::string path(const std::string& key) const { return prefix_ + key; }
 
 private:
