@@ -5,6 +5,8 @@
 //   viscodem::Config cfg = viscodem::Config::load("run.toml");
 //   double r = cfg.get_or("radius_m", 0.05);          // optional, documented default
 //   double k = cfg.table("normal").get<double>("maxwell_stiffness_N_per_m");  // required
+//   double mu = cfg.get_in("friction", 0.5, 0.0, 10.0);  // "run.toml: friction must be in ..."
+//   std::size_t n = cfg.get_count("cycles", 5, 2, 100000); // -1 refused, never wrapped
 //   cfg.finish();                                      // unknown keys -> input_error
 // Needs toml++ (Debian libtomlplusplus-dev; link tomlplusplus::tomlplusplus).
 #include <cmath>
