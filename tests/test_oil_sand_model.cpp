@@ -343,6 +343,11 @@ TEST_CASE("bad parameters and configs are refused with named errors") {
                          Contains("consolidation.max_steps must be in [1, "), input_error);
     CHECK_THROWS_WITH_AS(table("[consolidation]\nhistory_every = -3\n"),
                          Contains("consolidation.history_every must be in [1, "), input_error);
+    CHECK_THROWS_WITH_AS(table("[consolidation]\nplaten_max_velocity_m_per_s = -1\n"),
+                         Contains("consolidation.platen_max_velocity_m_per_s must be in [0, "),
+                         input_error);
+    CHECK(table("[consolidation]\nplaten_max_velocity_m_per_s = 0.2\n")
+              .consolidation.platen_max_velocity == 0.2);
     CHECK_THROWS_WITH_AS(table("[consolidation]\ncontrol = 'walls'\n"),
                          Contains("consolidation.control: consolidation control must be"),
                          input_error);

@@ -395,8 +395,9 @@ inline ConsolidationResult consolidate(OilSandSample sample, const OilSandParame
             std::max(out.state.settings.max_initial_overlap, 1.01 * worst);
     };
     if (o.control == WallControl::platens) {
-        // The automatic platen mass is sized for a full row of median pebbles along the longer
-        // side: the wall meets them all at once in the first steps (they touch the box edge).
+        // The automatic platen mass is sized for four times a full row of median pebbles along
+        // the longer side: the wall meets a whole row at once in the first steps (they touch
+        // the box edge), and the factor is margin on that count.
         std::vector<double> radii = a.pebble_radius;
         std::nth_element(radii.begin(), radii.begin() + radii.size() / 2, radii.end());
         const double row =

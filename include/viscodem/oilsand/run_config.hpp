@@ -127,6 +127,8 @@ inline RunConfig read_run_config(Config& cfg, const std::filesystem::path& base)
     }
     c.platen_mass = s.get_in("platen_mass_kg", c.platen_mass, 0.0, inf);
     c.platen_damping = s.get_in("platen_damping", c.platen_damping, 0.0, 0.999);
+    c.platen_max_velocity =
+        s.get_in("platen_max_velocity_m_per_s", c.platen_max_velocity, 0.0, 1e6);
     c.history_every = s.get_count("history_every", c.history_every, 1, 1000000000);
 
     auto& im = cfg.table("micrograph");
