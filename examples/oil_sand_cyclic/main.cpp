@@ -54,18 +54,18 @@ int main(int argc, char** argv) try {
 
     // Every temperature is calibrated first: one outside the DSR data stops the run before
     // any sample is built.
-    std::vector<oilsand::BitumenCalibration> calibrations;
-    for (double T : study.temperatures) {
+    std::vector<oilsand::BitumenCalibration> calibrations(study.temperatures.size());
+    flagship::parallel_for(calibrations.size(), threads, [&](std::size_t k) {
         oilsand::OilSandParameters m = study.sample.model;
-        m.temperature_C = T;
+        m.temperature_C = study.temperatures[k];
         try {
-            calibrations.push_back(oilsand::calibrate_bitumen(m));
+            calibrations[k] = oilsand::calibrate_bitumen(m);
         } catch (const input_error& e) {
             throw input_error(detail::concat(config_path,
                                              ": calibrating the bitumen for temperatures_C entry ",
-                                             T, ": ", e.what()));
+                                             m.temperature_C, ": ", e.what()));
         }
-    }
+    });
     // plot.py overlays out/measured.csv: the config's file, or none (not an earlier run's).
     if (!study.measured_csv.empty()) {
         const fs::path copy = dir + "measured.csv";
