@@ -2,28 +2,23 @@
 # the checks of their summary.csv (skipped doctest cases of test_oil_sand_cyclic, run with
 # --no-skip).
 if(VISCODEM_BUILD_EXAMPLES AND TARGET test_oil_sand_cyclic)
-  set(_quick_out ${PROJECT_BINARY_DIR}/oil_sand_cyclic_quick)
-  add_test(NAME oil_sand_cyclic_quick
-           COMMAND $<TARGET_FILE:oil_sand_cyclic>
-                   --config ${PROJECT_SOURCE_DIR}/examples/oil_sand_cyclic/quick.toml
-                   --out ${_quick_out})
-  set_tests_properties(oil_sand_cyclic_quick PROPERTIES FIXTURES_SETUP quick_study TIMEOUT 900)
-  add_test(NAME oil_sand_cyclic_quick_checks
-           COMMAND $<TARGET_FILE:test_oil_sand_cyclic> --no-intro --no-skip
-                   "--test-case=quick oil-sand study*")
-  set_tests_properties(oil_sand_cyclic_quick_checks PROPERTIES FIXTURES_REQUIRED quick_study
-                       ENVIRONMENT VISCODEM_QUICK_OUT=${_quick_out})
-
-  set(_psd_out ${PROJECT_BINARY_DIR}/oil_sand_cyclic_psd)
-  add_test(NAME oil_sand_cyclic_psd
-           COMMAND $<TARGET_FILE:oil_sand_cyclic>
-                   --config ${PROJECT_SOURCE_DIR}/tests/psd_cyclic.toml --out ${_psd_out})
-  set_tests_properties(oil_sand_cyclic_psd PROPERTIES FIXTURES_SETUP psd_study TIMEOUT 900)
-  add_test(NAME oil_sand_cyclic_psd_checks
-           COMMAND $<TARGET_FILE:test_oil_sand_cyclic> --no-intro --no-skip
-                   "--test-case=sieve-curve sample through the cyclic stage*")
-  set_tests_properties(oil_sand_cyclic_psd_checks PROPERTIES FIXTURES_REQUIRED psd_study
-                       ENVIRONMENT VISCODEM_PSD_OUT=${_psd_out})
+  # name: the study run (fixture setup) and name_checks, the doctest case `test_case` on its
+  # output folder, passed in the environment variable `variable`.
+  function(viscodem_study_test name config test_case variable)
+    set(_out ${PROJECT_BINARY_DIR}/${name})
+    add_test(NAME ${name} COMMAND $<TARGET_FILE:oil_sand_cyclic> --config ${config} --out ${_out})
+    set_tests_properties(${name} PROPERTIES FIXTURES_SETUP ${name}_study TIMEOUT 900)
+    add_test(NAME ${name}_checks
+             COMMAND $<TARGET_FILE:test_oil_sand_cyclic> --no-intro --no-skip
+                     "--test-case=${test_case}")
+    set_tests_properties(${name}_checks PROPERTIES FIXTURES_REQUIRED ${name}_study
+                         ENVIRONMENT ${variable}=${_out})
+  endfunction()
+  viscodem_study_test(oil_sand_cyclic_quick
+                      ${PROJECT_SOURCE_DIR}/examples/oil_sand_cyclic/quick.toml
+                      "quick oil-sand study*" VISCODEM_QUICK_OUT)
+  viscodem_study_test(oil_sand_cyclic_psd ${PROJECT_SOURCE_DIR}/tests/psd_cyclic.toml
+                      "sieve-curve sample through the cyclic stage*" VISCODEM_PSD_OUT)
 endif()
 
 # Bad study configs: each must stop with a message that names the key (or says what went

@@ -11,6 +11,7 @@
 #include <cstdlib>
 #include <numbers>
 #include <string>
+#include <vector>
 
 #include "viscodem/contact/burgers_closed_form.hpp"
 #include "viscodem/io/csv.hpp"
@@ -169,6 +170,34 @@ TEST_CASE("a platen driven through the sample stops the run with a diagnostic") 
                          doctest::Contains("is beyond max_strain 0.5"), instability_error);
 }
 
+namespace {
+// A study's summary.csv and checks.csv, from the folder named by the environment variable.
+struct StudyOutput {
+    std::vector<double> T, f, e, phi, el, phil, loop, diss, balance, inertia, ratio;
+    std::size_t rows = 0;
+};
+
+StudyOutput read_study_output(const char* variable) {
+    const char* dir = std::getenv(variable);
+    REQUIRE(dir != nullptr);
+    const CsvTable t = CsvTable::read(std::string(dir) + "/summary.csv");
+    const CsvTable checks = CsvTable::read(std::string(dir) + "/checks.csv");
+    REQUIRE(checks.rows() == t.rows());
+    return {t.values("temperature_C"),
+            t.values("frequency_Hz"),
+            t.values("dynamic_modulus_Pa"),
+            t.values("phase_angle_deg"),
+            t.values("dynamic_modulus_lsq_Pa"),
+            t.values("phase_angle_lsq_deg"),
+            t.values("loop_area_J_per_m3"),
+            t.values("dissipated_energy_J_per_m3"),
+            checks.values("energy_balance_error"),
+            checks.values("inertia_ratio"),
+            checks.values("dt_over_dt_crit"),
+            t.rows()};
+}
+} // namespace
+
 // Run by tests/oil_sand_cyclic.cmake on the output of `oil_sand_cyclic --config quick.toml`
 // (-30, -20 and 10 degC, 10 and 3 Hz, two conditioning cycles and two measured ones). What the
 // model gives with the SYNTHETIC data, checked as it is: at every temperature |E*| falls with
@@ -182,30 +211,21 @@ TEST_CASE("a platen driven through the sample stops the run with a diagnostic") 
 // strain that is not a pure sinusoid (the peak lag strays from the fitted phase by a few degrees
 // either way) and a compaction that stores part of each cycle's work (docs/oil-sand.md).
 TEST_CASE("quick oil-sand study: trends and consistency of the measured moduli" * doctest::skip()) {
-    const char* dir = std::getenv("VISCODEM_QUICK_OUT");
-    REQUIRE(dir != nullptr);
-    const CsvTable t = CsvTable::read(std::string(dir) + "/summary.csv");
-    const CsvTable checks = CsvTable::read(std::string(dir) + "/checks.csv");
-    REQUIRE(t.rows() >= 4);
-    REQUIRE(checks.rows() == t.rows());
-    const auto T = t.values("temperature_C"), f = t.values("frequency_Hz");
-    const auto e = t.values("dynamic_modulus_Pa"), phi = t.values("phase_angle_deg");
-    const auto el = t.values("dynamic_modulus_lsq_Pa"), phil = t.values("phase_angle_lsq_deg");
-    const auto loop = t.values("loop_area_J_per_m3"), diss = t.values("dissipated_energy_J_per_m3");
-    const auto balance = checks.values("energy_balance_error");
-    const auto inertia = checks.values("inertia_ratio");
-    for (std::size_t r = 0; r < t.rows(); ++r) {
+    const auto [T, f, e, phi, el, phil, loop, diss, balance, inertia, ratio, rows] =
+        read_study_output("VISCODEM_QUICK_OUT");
+    REQUIRE(rows >= 4);
+    for (std::size_t r = 0; r < rows; ++r) {
         CAPTURE(T[r]);
         CAPTURE(f[r]);
         CHECK(balance[r] < 0.02); // platen work = stored + dissipated
         CHECK(inertia[r] < 0.05); // quasi-static
-        for (std::size_t q = 0; q < t.rows(); ++q)
+        for (std::size_t q = 0; q < rows; ++q)
             if (f[q] == f[r] && T[q] > T[r]) CHECK(el[q] < el[r]); // softer when warmer
         CHECK(phil[r] > 0.0);
         CHECK(phil[r] < 90.0);
         CHECK(e[r] == rel_approx(el[r]).epsilon(0.05)); // peak and least squares agree
         if (T[r] > 0.0) continue;
-        for (std::size_t q = 0; q < t.rows(); ++q)
+        for (std::size_t q = 0; q < rows; ++q)
             if (T[q] == T[r] && f[q] > f[r]) CHECK(el[q] > el[r]); // stiffer at higher frequency
         CHECK(phi[r] > 0.0);
         CHECK(phi[r] < 90.0);
@@ -219,25 +239,15 @@ TEST_CASE("quick oil-sand study: trends and consistency of the measured moduli" 
 // Run by tests/oil_sand_cyclic.cmake on the output of `oil_sand_cyclic --config
 // tests/psd_cyclic.toml`: the sieve-curve sample (about 30 grains) at -30 degC, 10 and 3 Hz.
 // A sample this small has grains within the skin of grains in the neighbour lists found afresh
-// but not in the saved ones: the test stage must scale each body for both (run_cyclic_case). On a
-// sample this small the grains still rearrange in the measured cycles (at 3 Hz the per-cycle
+// but not in the saved ones: the test stage must scale each body for both (run_cyclic_case). Its
+// grains also still rearrange in the measured cycles (at 3 Hz the per-cycle
 // modulus rises by a third, strain fit residual 0.42), so the peak lag is compared with the fitted
 // phase only within 10 degrees (seen: 8.8 at 10 Hz).
 TEST_CASE("sieve-curve sample through the cyclic stage: consistency and trends" * doctest::skip()) {
-    const char* dir = std::getenv("VISCODEM_PSD_OUT");
-    REQUIRE(dir != nullptr);
-    const CsvTable t = CsvTable::read(std::string(dir) + "/summary.csv");
-    const CsvTable checks = CsvTable::read(std::string(dir) + "/checks.csv");
-    REQUIRE(t.rows() == 2);
-    REQUIRE(checks.rows() == t.rows());
-    const auto f = t.values("frequency_Hz");
-    const auto e = t.values("dynamic_modulus_Pa"), phi = t.values("phase_angle_deg");
-    const auto el = t.values("dynamic_modulus_lsq_Pa"), phil = t.values("phase_angle_lsq_deg");
-    const auto loop = t.values("loop_area_J_per_m3"), diss = t.values("dissipated_energy_J_per_m3");
-    const auto balance = checks.values("energy_balance_error");
-    const auto inertia = checks.values("inertia_ratio");
-    const auto ratio = checks.values("dt_over_dt_crit");
-    for (std::size_t r = 0; r < t.rows(); ++r) {
+    const auto [T, f, e, phi, el, phil, loop, diss, balance, inertia, ratio, rows] =
+        read_study_output("VISCODEM_PSD_OUT");
+    REQUIRE(rows == 2);
+    for (std::size_t r = 0; r < rows; ++r) {
         CAPTURE(f[r]);
         CHECK(ratio[r] <= 0.3 + 1e-9);
         CHECK(balance[r] < 0.02);
