@@ -131,8 +131,45 @@ TEST_CASE("failed_checks passes a steady lattice case and names each check a cas
     CHECK(first(c).find("strain not a sinusoid (fit residual 0.5 >= 0.2)") != std::string::npos);
     c = ok;
     c.summary.lsq.phase_deg = -3.0;
+    c.summary.peak_phase_deg.mean = -3.0;
     CHECK(first(c).find("lsq phase angle -3 deg outside (0, 90)") != std::string::npos);
+    c = ok;
+    c.summary.peak_phase_deg.mean = c.summary.lsq.phase_deg + 10.0;
+    CHECK(first(c).find("peak and lsq phase angles 10 deg apart") != std::string::npos);
     CHECK(failed_checks(ok, {.inertia_ratio = 0.5 * ok.inertia_ratio}).size() == 1);
+}
+
+TEST_CASE("the peak phase strays from the fitted one as far as a second harmonic allows") {
+    // Strain = fundamental lagging the haversine stress by phi, plus a second harmonic of
+    // relative amplitude e at phase psi: the fitted phase stays phi, the peak lag moves by
+    // 2 e sin(psi) / (1 + 4 e cos(psi)), within peak_phase_shift_bound_deg, and near it for
+    // the worst psi.
+    constexpr double f = 5.0, phi = 20.0 * std::numbers::pi / 180.0, e = 0.05;
+    constexpr std::size_t per_cycle = 400, cycles = 4;
+    double worst = 0.0, bound = 0.0;
+    for (int k = 0; k < 24; ++k) {
+        const double psi = 2.0 * std::numbers::pi * k / 24.0;
+        std::vector<double> t, stress, strain;
+        for (std::size_t i = 0; i <= cycles * per_cycle; ++i) {
+            const double ti = double(i) / (f * per_cycle), w = 2.0 * std::numbers::pi * f * ti;
+            const double theta = w - std::numbers::pi - phi;
+            t.push_back(ti);
+            stress.push_back(1e5 + 2.5e4 * (1.0 - std::cos(w)));
+            strain.push_back(1e-3 + 1e-4 * (std::cos(theta) + e * std::cos(2.0 * theta + psi)));
+        }
+        const auto s = dynamic::analyse(t, stress, strain, {.frequency = f, .skip = 1});
+        CAPTURE(psi);
+        // The harmonic is not quite orthogonal to the fit's drift term: 0.1 deg.
+        CHECK(std::fabs(s.lsq.phase_deg - 20.0) < 0.15);
+        const double shift = std::fabs(s.peak_phase_deg.mean - s.lsq.phase_deg);
+        bound = peak_phase_shift_bound_deg(s);
+        CHECK(shift <= bound);
+        worst = std::max(worst, shift);
+    }
+    CHECK(bound ==
+          doctest::Approx(2.0 * e / std::sqrt(1.0 - 16.0 * e * e) * 180.0 / std::numbers::pi)
+              .epsilon(0.02));
+    CHECK(worst > 0.9 * bound);
 }
 
 TEST_CASE("cyclic options are checked by name") {
@@ -173,7 +210,7 @@ TEST_CASE("a platen driven through the sample stops the run with a diagnostic") 
 namespace {
 // A study's summary.csv and checks.csv, from the folder named by the environment variable.
 struct StudyOutput {
-    std::vector<double> T, f, e, phi, el, phil, loop, diss, balance, inertia, ratio;
+    std::vector<double> T, f, e, phi, el, phil, loop, diss, balance, inertia, ratio, residual;
     std::size_t rows = 0;
 };
 
@@ -194,24 +231,24 @@ StudyOutput read_study_output(const char* variable) {
             checks.values("energy_balance_error"),
             checks.values("inertia_ratio"),
             checks.values("dt_over_dt_crit"),
+            checks.values("strain_fit_residual"),
             t.rows()};
 }
 } // namespace
 
 // Run by tests/oil_sand_cyclic.cmake on the output of `oil_sand_cyclic --config quick.toml`
 // (-30, -20 and 10 degC, 10 and 3 Hz, two conditioning cycles and two measured ones). What the
-// model gives with the SYNTHETIC data, checked as it is: at every temperature |E*| falls with
-// temperature, the fitted phase angle lies in (0, 90), peak and least squares moduli agree and
-// the energy books close; where the bitumen carries load (-30, -20 degC) also |E*| rising with
-// frequency, the peak method's phase in (0, 90) near the fitted one, and the loop work equal to
-// the contact dissipation. At 10 degC the very soft synthetic bitumen (G1 ~ 3e5 Pa, Maxwell time
-// 5 ms) has been squeezed out of the grain contacts by the first loading and the quartz skeleton
-// carries the load: nearly elastic (phi ~ 3 deg), |E*| independent of frequency within the
-// scatter of grain rearrangements (this sample +7 % from 3 to 10 Hz, the default crop -10 %), a
-// strain that is not a pure sinusoid (the peak lag strays from the fitted phase by a few degrees
-// either way) and a compaction that stores part of each cycle's work (docs/oil-sand.md).
+// model gives with the SYNTHETIC data, checked as it is: at every temperature |E*| rises with
+// frequency and falls with temperature, both phase angles lie in (0, 90) and near each other,
+// peak and least squares moduli agree and the energy books close; where the bitumen carries load
+// (-30, -20 degC) also the loop work equals the contact dissipation of each cycle. At 10 degC the
+// very soft synthetic bitumen (G1 ~ 3e5 Pa, Maxwell time 5 ms) has flowed out of the grain
+// contacts during consolidation and the quartz skeleton carries the load: nearly elastic
+// (phi ~ 1 deg), |E*| +5 % from 3 to 10 Hz (seen), and loops so thin that a grain rearrangement
+// within a cycle, which releases or stores some of the cycle's work, shifts the loop work off the
+// dissipation by up to a fifth (seen: 5 % at 10 Hz, 19 % at 3 Hz; docs/oil-sand.md).
 TEST_CASE("quick oil-sand study: trends and consistency of the measured moduli" * doctest::skip()) {
-    const auto [T, f, e, phi, el, phil, loop, diss, balance, inertia, ratio, rows] =
+    const auto [T, f, e, phi, el, phil, loop, diss, balance, inertia, ratio, residual, rows] =
         read_study_output("VISCODEM_QUICK_OUT");
     REQUIRE(rows >= 4);
     for (std::size_t r = 0; r < rows; ++r) {
@@ -219,19 +256,20 @@ TEST_CASE("quick oil-sand study: trends and consistency of the measured moduli" 
         CAPTURE(f[r]);
         CHECK(balance[r] < 0.02); // platen work = stored + dissipated
         CHECK(inertia[r] < 0.05); // quasi-static
-        for (std::size_t q = 0; q < rows; ++q)
+        for (std::size_t q = 0; q < rows; ++q) {
             if (f[q] == f[r] && T[q] > T[r]) CHECK(el[q] < el[r]); // softer when warmer
+            if (T[q] == T[r] && f[q] > f[r]) CHECK(el[q] > el[r]); // stiffer at higher frequency
+        }
         CHECK(phil[r] > 0.0);
         CHECK(phil[r] < 90.0);
-        CHECK(e[r] == rel_approx(el[r]).epsilon(0.05)); // peak and least squares agree
-        if (T[r] > 0.0) continue;
-        for (std::size_t q = 0; q < rows; ++q)
-            if (T[q] == T[r] && f[q] > f[r]) CHECK(el[q] > el[r]); // stiffer at higher frequency
         CHECK(phi[r] > 0.0);
         CHECK(phi[r] < 90.0);
-        // The peak lag of a strain that still creeps by twice its amplitude per cycle (10 Hz)
-        // and is not a pure sinusoid: within 6 degrees of the fit's (seen: 4.9).
-        CHECK(std::fabs(phi[r] - phil[r]) < 6.0);
+        CHECK(e[r] == rel_approx(el[r]).epsilon(0.05)); // peak and least squares agree
+        // The strain is not a pure sinusoid (a second harmonic of 5 % of the fundamental at
+        // -30 degC, 10 Hz): the peak lag strays from the fitted phase as far as that allows,
+        // plus half a degree for the sampling (seen: 6.9 deg against a bound of 7.3).
+        CHECK(std::fabs(phi[r] - phil[r]) < peak_phase_shift_bound_deg(residual[r]) + 0.5);
+        if (T[r] > 0.0) continue;
         CHECK(loop[r] == rel_approx(diss[r]).epsilon(0.05)); // loop work = contact dissipation
     }
 }
@@ -244,7 +282,7 @@ TEST_CASE("quick oil-sand study: trends and consistency of the measured moduli" 
 // modulus rises by a third, strain fit residual 0.42), so the peak lag is compared with the fitted
 // phase only within 10 degrees (seen: 8.8 at 10 Hz).
 TEST_CASE("sieve-curve sample through the cyclic stage: consistency and trends" * doctest::skip()) {
-    const auto [T, f, e, phi, el, phil, loop, diss, balance, inertia, ratio, rows] =
+    const auto [T, f, e, phi, el, phil, loop, diss, balance, inertia, ratio, residual, rows] =
         read_study_output("VISCODEM_PSD_OUT");
     REQUIRE(rows == 2);
     for (std::size_t r = 0; r < rows; ++r) {
@@ -256,7 +294,7 @@ TEST_CASE("sieve-curve sample through the cyclic stage: consistency and trends" 
         CHECK(phi[r] < 90.0);
         CHECK(phil[r] > 0.0);
         CHECK(phil[r] < 90.0);
-        CHECK(std::fabs(phi[r] - phil[r]) < 10.0);
+        CHECK(std::fabs(phi[r] - phil[r]) < peak_phase_shift_bound_deg(residual[r]) + 0.5);
         CHECK(e[r] == rel_approx(el[r]).epsilon(0.05));
         CHECK(loop[r] == rel_approx(diss[r]).epsilon(0.05));
     }

@@ -96,13 +96,19 @@ TEST_CASE("the quick sample consolidates to the target at -30 and 10 degC") {
         const ConsolidationResult& r = p.result;
         const double target = p.rc.consolidation.target_stress;
         MESSAGE("T = ", T, " degC: ", r.steps, " steps, ", r.consolidation_time, " s (",
-                r.consolidation_time / r.maxwell_time, " Maxwell times of ", r.maxwell_time,
-                " s), dt ", r.time_step, " s, uniform mass scaling ", r.mass_scaling_max,
-                ", walls ", r.wall_stress.bottom, " ", r.wall_stress.right, " ", r.wall_stress.top,
-                " ", r.wall_stress.left, " Pa, contacts ", r.contact_stress_tensor.mean(),
-                " Pa, peak ", r.max_wall_stress, " Pa, platen mass ", r.platen_mass, " kg, ",
-                r.wall_seconds, " s wall time");
-        CHECK(r.consolidation_time >= p.rc.consolidation.relaxation_times * r.maxwell_time);
+                r.consolidation_time / r.relaxation_time, " relaxation times of ",
+                r.relaxation_time, " s, Maxwell time ", r.maxwell_time, " s), creep ",
+                r.creep_strain, " over the last of them, dt ", r.time_step,
+                " s, uniform mass scaling ", r.mass_scaling_max, ", walls ", r.wall_stress.bottom,
+                " ", r.wall_stress.right, " ", r.wall_stress.top, " ", r.wall_stress.left,
+                " Pa, contacts ", r.contact_stress_tensor.mean(), " Pa, peak ", r.max_wall_stress,
+                " Pa, platen mass ", r.platen_mass, " kg, ", r.wall_seconds, " s wall time");
+        // The slower relaxation rate of the Burgers element, not its Maxwell time, sets the
+        // length: at a fixed deformation, the force is down to 5 % after 3 of them.
+        CHECK(r.relaxation_time > r.maxwell_time);
+        CHECK(r.consolidation_time >= p.rc.consolidation.relaxation_times * r.relaxation_time);
+        // Stopped creeping: the box strains moved by at most the tolerance over the last tau_R.
+        CHECK(r.creep_strain <= p.rc.consolidation.creep_tolerance);
         check_consolidated(r, target);
     }
 }
@@ -338,6 +344,9 @@ TEST_CASE("bad parameters and configs are refused with named errors") {
     };
     CHECK_THROWS_WITH_AS(table("[consolidation]\nhold_steps = -1\n"),
                          Contains("consolidation.hold_steps must be in [0, 100000000], got -1"),
+                         input_error);
+    CHECK_THROWS_WITH_AS(table("[consolidation]\ncreep_tolerance = -1e-3\n"),
+                         Contains("consolidation.creep_tolerance must be in [0, 1], got -0.001"),
                          input_error);
     CHECK_THROWS_WITH_AS(table("[consolidation]\nmax_steps = 0\n"),
                          Contains("consolidation.max_steps must be in [1, "), input_error);

@@ -182,6 +182,8 @@ inline void write_prepared(const std::string& path, const oilsand::Consolidation
         << "wall_stress_Pa = [" << r.wall_stress.bottom << ", " << r.wall_stress.right << ", "
         << r.wall_stress.top << ", " << r.wall_stress.left << "]\n"
         << "mean_stress_from_contacts_Pa = " << r.contact_stress_tensor.mean() << "\n"
+        << "consolidation_time_s = " << r.consolidation_time << "\n"
+        << "creep_strain_over_relaxation_time = " << r.creep_strain << "\n"
         << "wall_seconds = " << r.wall_seconds << "\n";
 }
 
@@ -249,15 +251,16 @@ inline void write_summary(const std::string& dir, const std::vector<CaseRow>& ro
                       "platen_mass_kg", "time_step_s", "dt_over_dt_crit",
                       "load_period_over_natural_period", "inertia_ratio", "platen_work_J",
                       "stored_plus_dissipated_J", "mass_rescaling_loss_J", "energy_balance_error",
-                      "mass_rescalings", "mass_scaling_final", "strain_fit_residual", "steps",
-                      "wall_s"});
+                      "mass_rescalings", "mass_scaling_final", "strain_fit_residual",
+                      "peak_phase_bound_deg", "steps", "wall_s"});
     for (const CaseRow& r : rows) {
         const auto& c = r.result;
         checks.row({r.temperature, c.frequency, c.mass_scaling, c.mass_scaling_max, c.platen_mass,
                     c.time_step, c.dt_over_dt_crit, c.load_period_over_natural, c.inertia_ratio,
                     c.platen_work, c.stored_change + c.dissipated, c.rescaling_loss,
                     c.energy_balance_error, double(c.mass_rescalings), c.mass_scaling_final,
-                    strain_fit_residual(c.summary), double(c.steps), c.wall_seconds});
+                    strain_fit_residual(c.summary), oilsand::peak_phase_shift_bound_deg(c.summary),
+                    double(c.steps), c.wall_seconds});
     }
     CsvWriter cycles(dir + "cycles.csv",
                      {"temperature_C", "frequency_Hz", "cycle", "dynamic_modulus_Pa",
@@ -369,12 +372,14 @@ inline void write_report(const std::string& path, const Study& study,
       << "| thickness t | " << m.thickness << " m | ASSUMED (PFC2D unit thickness) |\n"
       << "| consolidation stress | " << study.sample.consolidation.target_stress
       << " Pa | ASSUMED |\n"
-      << "| consolidation: control, local damping, wall tolerance, duration | "
+      << "| consolidation: control, local damping, wall tolerance, duration, creep | "
       << (study.sample.consolidation.control == oilsand::WallControl::platens ? "platens" : "servo")
       << ", " << study.sample.consolidation.local_damping << ", "
       << study.sample.consolidation.tolerance << ", at least "
       << study.sample.consolidation.relaxation_times
-      << " bitumen Maxwell times | ASSUMED (PFC local damping 0.7) |\n"
+      << " bitumen relaxation times tau_R, box strains changed by at most "
+      << study.sample.consolidation.creep_tolerance
+      << " over the last tau_R | ASSUMED (PFC local damping 0.7) |\n"
       << "| seating stress, amplitude | " << study.cyclic.seating_stress << ", "
       << study.cyclic.amplitude << " Pa | ASSUMED |\n"
       << "| cycles (skipped), samples per cycle | " << study.cyclic.cycles << " ("
@@ -408,24 +413,30 @@ inline void write_report(const std::string& path, const Study& study,
     }
     o << "\n";
     o << "## Bitumen calibration and consolidation per temperature\n\n"
-      << "| T [degC] | G1 [Pa] | eta1 [Pa s] | G2 [Pa] | eta2 [Pa s] | fit max rel. error | bridge "
-         "volume [m3] | consolidation | wall stresses bottom, right, top, left [Pa] | dt/dt_crit "
-         "|\n|---|---|---|---|---|---|---|---|---|---|\n";
+      << "| T [degC] | G1 [Pa] | eta1 [Pa s] | G2 [Pa] | eta2 [Pa s] | fit max rel. error | "
+         "tau_M, tau_R [s] | bridge volume [m3] | consolidation | wall stresses bottom, right, "
+         "top, left [Pa] | dt/dt_crit |\n|---|---|---|---|---|---|---|---|---|---|---|\n";
     for (const Prepared& p : prepared) {
         const auto& f = p.calibration.fit;
         const auto& r = p.consolidation;
+        const BurgersElement& e = p.calibration.contacts.bitumen_quartz.normal;
         o << "| " << p.temperature << " | " << f.shear.maxwell_stiffness << " | "
           << f.shear.maxwell_viscosity << " | " << f.shear.kelvin_stiffness << " | "
-          << f.shear.kelvin_viscosity << " | " << f.max_relative_error << " | " << p.bridge_volume
-          << " | ";
+          << f.shear.kelvin_viscosity << " | " << f.max_relative_error << " | "
+          << e.maxwell_viscosity / e.maxwell_stiffness << ", "
+          << 1.0 / burgers::relaxation_rates(e).r1 << " | " << p.bridge_volume << " | ";
         if (p.built)
             o << (r.converged ? "converged" : "**NOT converged**") << " in " << r.steps
-              << " steps | " << r.wall_stress.bottom << ", " << r.wall_stress.right << ", "
-              << r.wall_stress.top << ", " << r.wall_stress.left << " | " << r.dt_over_dt_crit
-              << " |\n";
+              << " steps, " << r.consolidation_time << " s, creep " << r.creep_strain
+              << " over the last tau_R | " << r.wall_stress.bottom << ", " << r.wall_stress.right
+              << ", " << r.wall_stress.top << ", " << r.wall_stress.left << " | "
+              << r.dt_over_dt_crit << " |\n";
         else
             o << "earlier prepare stage (prepared_" << tag(p.temperature) << ".toml) | | |\n";
     }
+    o << "\ntau_M: Maxwell time C_m / K_m of the bitumen-quartz normal contact; tau_R: its "
+         "slower relaxation time 1 / r1, which sets the consolidation's length ("
+      << study.sample.consolidation.relaxation_times << " x tau_R at least).\n";
     o << "\n## Cases: quasi-static check, time step, energy\n\n"
       << "Mass scaling is chosen per case so that the load period is "
       << study.cyclic.quasi_static_ratio
@@ -450,13 +461,14 @@ inline void write_report(const std::string& path, const Study& study,
           << c.wall_seconds << " | " << checks_text(c) << " |\n";
     }
     o << "\nChecks: inertia ratio < 0.05 (quasi-static), energy error < 0.02, strain fit "
-         "residual < 0.2 (a steady sinusoidal response) and 0 < phi_lsq < 90 deg; a case that "
-         "fails one is reported, not a material property.\n";
+         "residual < 0.2 (a steady sinusoidal response), 0 < phi_lsq < 90 deg, and the peak "
+         "phase within the bound that the strain's harmonics allow (+ 0.5 deg) of phi_lsq; a "
+         "case that fails one is reported, not a material property.\n";
     o << "\n## Results\n\n| T [degC] | f [Hz] | abs(E*) peak [Pa] | phi peak [deg] | abs(E*) lsq "
          "[Pa] | "
          "phi lsq [deg] | loop work [J/m3] | dissipated [J/m3] | strain per cycle | strain in "
-         "the first cycle | strain fit residual |\n"
-         "|---|---|---|---|---|---|---|---|---|---|---|\n";
+         "the first cycle | strain fit residual | peak phase bound [deg] |\n"
+         "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     for (const CaseRow& r : rows) {
         const auto& s = r.result.summary;
         o << "| " << r.temperature << " | " << r.result.frequency << " | "
@@ -464,11 +476,13 @@ inline void write_report(const std::string& path, const Study& study,
           << s.lsq.modulus << " | " << s.lsq.phase_deg << " | " << s.work.mean << " | "
           << mean_after(r.result.dissipated_per_cycle, s.skip) << " | " << s.strain_increment.mean
           << " | " << (s.cycles.empty() ? 0.0 : s.cycles.front().strain_increment) << " | "
-          << strain_fit_residual(s) << " |\n";
+          << strain_fit_residual(s) << " | " << oilsand::peak_phase_shift_bound_deg(s) << " |\n";
     }
     o << "\nStrain fit residual: rms residual of the strain's sinusoid-plus-drift fit over its "
          "amplitude (0 for a linear viscoelastic response); the peak lag sees every harmonic, the "
-         "fitted phase only the fundamental, so the two phase angles part as it grows.\n";
+         "fitted phase only the fundamental, so the two phase angles part as it grows. Peak phase "
+         "bound: how far they may part, 2 e / sqrt(1 - 16 e^2) rad with e = sqrt(2) x the "
+         "residual, all of it taken as a second harmonic (the worst case).\n";
     o << "\nFigures: strain_response.png, modulus_phase.png, hysteresis.png (plot.py).\n";
 }
 

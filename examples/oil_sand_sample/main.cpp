@@ -53,12 +53,12 @@ int main(int argc, char** argv) try {
     oilsand::write_report_json(dir + "report.json", sample, rc.model, cal, rc.consolidation, r,
                                total);
     std::cout << (r.converged ? "consolidated" : "NOT converged") << " in " << r.steps << " steps ("
-              << r.consolidation_time << " s, " << r.consolidation_time / r.maxwell_time
-              << " Maxwell times), dt = " << r.time_step << " s (dt/dt_crit " << r.dt_over_dt_crit
-              << ", uniform mass scaling " << r.mass_scaling_max << "x), walls "
-              << r.wall_stress.bottom << " " << r.wall_stress.right << " " << r.wall_stress.top
-              << " " << r.wall_stress.left << " Pa, contacts " << r.contact_stress_tensor.mean()
-              << " Pa, " << total << " s\n";
+              << r.consolidation_time << " s, " << r.consolidation_time / r.relaxation_time
+              << " bitumen relaxation times), dt = " << r.time_step << " s (dt/dt_crit "
+              << r.dt_over_dt_crit << ", uniform mass scaling " << r.mass_scaling_max
+              << "x), walls " << r.wall_stress.bottom << " " << r.wall_stress.right << " "
+              << r.wall_stress.top << " " << r.wall_stress.left << " Pa, contacts "
+              << r.contact_stress_tensor.mean() << " Pa, " << total << " s\n";
     return r.converged ? 0 : 3;
 } catch (const viscodem::instability_error& e) {
     std::cerr << "oil_sand_sample: unstable: " << e.what() << "\n";

@@ -21,7 +21,7 @@
 //
 // Time step: dt = safety x dt_crit. With mass_scaling, every mass and inertia is multiplied by
 // one factor (uniform density scaling, capped at max_mass_scaling) so that relaxation_times
-// bitumen Maxwell times take about relaxation_steps steps (quasi-static consolidation does not
+// bitumen relaxation times take about relaxation_steps steps (quasi-static consolidation does not
 // depend on inertia). True masses are put back before the state is captured; the captured
 // settings carry the test-stage time step safety x dt_crit with true masses.
 #include <algorithm>
@@ -29,6 +29,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <deque>
 #include <limits>
 #include <string>
 #include <vector>
@@ -82,11 +83,18 @@ struct ConsolidationOptions {
     std::size_t hold_steps = 50;
     std::size_t max_steps = 400000;
     bool mass_scaling = true;
-    /// The run lasts at least relaxation_times Maxwell times C_m / K_m of the bitumen at the
-    /// run's temperature (ASSUMED 3: the Maxwell stress has relaxed to e^-3 = 5 %) ...
+    /// The run lasts at least relaxation_times relaxation times 1 / r1 of the bitumen at the
+    /// run's temperature, the slower decay of a Burgers element held at a fixed deformation
+    /// (burgers::relaxation_rates; ASSUMED 3: its stress has relaxed to e^-3 = 5 %). Not the
+    /// Maxwell time C_m / K_m: the Kelvin unit makes the relaxation slower, 13 x at 10 degC
+    /// with the shipped fit, and a sample held for a few Maxwell times still creeps ...
     double relaxation_times = 3.0;
     /// ... in about this many steps: uniform density scaling makes dt = n_tau tau_M / this.
-    std::size_t relaxation_steps = 20000;
+    std::size_t relaxation_steps = 50000;
+    /// Creep: the box's vertical and horizontal strains must have changed by at most this over
+    /// the last relaxation time tau_R (ASSUMED 1e-3; 0: not checked). A bitumen-rich sample at
+    /// 10 degC still flows after 3 tau_R, and a test started from it collapses.
+    double creep_tolerance = 1e-3;
     double max_mass_scaling = 1e10; ///< cap on the uniform mass factor
     double blow_up_factor = 20.0;   ///< guard: wall stress above this x target stops
     std::string history_csv;        ///< BoxHistory path; empty: none
@@ -107,6 +115,7 @@ struct ConsolidationOptions {
             platen_damping >= 0.0 && platen_damping < 1.0,
             detail::concat("consolidation platen_damping must be in [0, 1), got ", platen_damping));
         require_non_negative("consolidation relaxation_times", relaxation_times);
+        require_non_negative("consolidation creep_tolerance", creep_tolerance);
         require(relaxation_steps > 0, "consolidation relaxation_steps must be > 0");
         require(
             max_mass_scaling >= 1.0,
@@ -126,9 +135,13 @@ struct ConsolidationResult {
     double time_step = 0.0, dt_over_dt_crit = 0.0, test_time_step = 0.0;
     double mass_scaling_max = 1.0;   ///< the uniform mass factor (every body) of this stage
     double maxwell_time = 0.0;       ///< tau_M = C_m / K_m of the bitumen [s]
-    double min_time = 0.0;           ///< relaxation_times x tau_M [s]
+    double relaxation_time = 0.0;    ///< tau_R = 1 / r1 of the bitumen (>= tau_M) [s]
+    double min_time = 0.0;           ///< relaxation_times x tau_R [s]
     double consolidation_time = 0.0; ///< simulated [s]
-    double platen_mass = 0.0;        ///< [kg] (bottom platen; 0 with the servo)
+    /// Largest change of the box strains over the last tau_R at the end [-] (infinite when the
+    /// run was shorter than tau_R).
+    double creep_strain = std::numeric_limits<double>::infinity();
+    double platen_mass = 0.0; ///< [kg] (bottom platen; 0 with the servo)
     std::size_t shrunk_pebbles = 0;
     double largest_shrink = 0.0; ///< fraction of the radius
     std::size_t burgers_references = 0;
@@ -253,22 +266,46 @@ template <class Sim>
 void run_consolidation(Sim& sim, const ConsolidationOptions& o, ConsolidationResult& out) {
     out.burgers_references = set_burgers_references(sim);
     out.dt_over_dt_crit = out.time_step / sim.critical_time_step();
-    // Settled: every wall within tolerance of the target and the kinetic energy the bodies
-    // would have with their true masses (KE / f) below kinetic_ratio x the stored energy, for
-    // hold_steps steps, and the bitumen had min_time to relax. With true masses: the bitumen
+    // Settled: every wall within tolerance of the target, the box strains changed by at most
+    // creep_tolerance over the last tau_R, and the kinetic energy the bodies would have with
+    // their true masses (KE / f) below kinetic_ratio x the stored energy, for hold_steps steps,
+    // and the bitumen had min_time to relax. With true masses: the bitumen
     // matrix creeps at a steady rate under the load (a Maxwell fluid), and the scaled kinetic
     // energy of that creep, f times the true one, says nothing about inertia.
     const double t_end = sim.time() + out.min_time;
     const double tol = o.tolerance * o.target_stress;
+    // Creep: box strains sampled every 100 steps; the change since the oldest sample that is
+    // still at least tau_R back.
+    struct StrainSample {
+        double t, vertical, horizontal;
+    };
+    std::deque<StrainSample> strains;
+    const BoxGeometry box0 = box_geometry(sim.assembly().walls);
+    std::size_t creep_counter = 0;
+    const auto track_creep = [&](const Sim& s) {
+        if (creep_counter++ % 100 != 0) return;
+        const BoxGeometry b = box_geometry(s.assembly().walls);
+        const StrainSample now{s.time(), (box0.height() - b.height()) / box0.height(),
+                               (box0.width() - b.width()) / box0.width()};
+        strains.push_back(now);
+        while (strains.size() > 1 && now.t - strains[1].t >= out.relaxation_time)
+            strains.pop_front();
+        const StrainSample& back = strains.front();
+        if (now.t - back.t >= out.relaxation_time)
+            out.creep_strain = std::max(std::fabs(now.vertical - back.vertical),
+                                        std::fabs(now.horizontal - back.horizontal));
+    };
     const auto settled = [&](const Sim& s) {
         const auto& as = s.assembly();
         const BoxStress w = wall_stresses(as.walls, as.thickness);
         for (double v : {w.bottom, w.right, w.top, w.left})
             if (!(std::fabs(v - o.target_stress) <= tol)) return false;
+        if (o.creep_tolerance > 0.0 && !(out.creep_strain <= o.creep_tolerance)) return false;
         return as.kinetic_energy() / out.mass_scaling_max <= o.kinetic_ratio * s.stored_energy();
     };
     std::size_t held = 0;
     auto done = [&](const Sim& s) {
+        track_creep(s);
         held = settled(s) ? held + 1 : 0;
         return held >= o.hold_steps && s.time() >= t_end;
     };
@@ -352,10 +389,11 @@ inline ConsolidationResult consolidate(OilSandSample sample, const OilSandParame
         dt_crit = probe.critical_time_step();
     }
 
-    // Uniform density scaling: n_tau Maxwell times in relaxation_steps steps.
+    // Uniform density scaling: n_tau relaxation times in relaxation_steps steps.
     const BurgersElement& e = cal.contacts.bitumen_quartz.normal;
     out.maxwell_time = e.maxwell_viscosity / e.maxwell_stiffness;
-    out.min_time = o.relaxation_times * out.maxwell_time;
+    out.relaxation_time = 1.0 / burgers::relaxation_rates(e).r1;
+    out.min_time = o.relaxation_times * out.relaxation_time;
     const double dt_true = o.safety_factor * dt_crit;
     if (o.mass_scaling) {
         const double want = out.min_time / double(o.relaxation_steps);

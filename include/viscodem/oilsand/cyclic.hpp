@@ -24,6 +24,8 @@
 #include <chrono>
 #include <cmath>
 #include <cstddef>
+#include <limits>
+#include <numbers>
 #include <optional>
 #include <string>
 #include <vector>
@@ -363,6 +365,20 @@ inline double strain_fit_residual(const dynamic::Summary& s) {
     return a > 0.0 ? s.lsq.strain.rms_residual / a : 0.0;
 }
 
+/// How far the peak method's phase may stray from the fitted one [deg], given how far the strain
+/// is from a sinusoid. The fit sees the fundamental alone, the peak lag every harmonic: the peak
+/// of cos(theta) + e cos(2 theta + psi) sits 2 e sin(psi) / (1 + 4 e cos(psi)) rad early, at most
+/// 2 e / sqrt(1 - 16 e^2) rad. All of the residual taken as that one harmonic, e = sqrt(2) x the
+/// relative rms residual, the worst case. Infinite where e >= 1/4 (the peak may jump).
+inline double peak_phase_shift_bound_deg(double strain_fit_residual) {
+    const double e = std::sqrt(2.0) * strain_fit_residual;
+    if (!(16.0 * e * e < 1.0)) return std::numeric_limits<double>::infinity();
+    return 2.0 * e / std::sqrt(1.0 - 16.0 * e * e) * 180.0 / std::numbers::pi;
+}
+inline double peak_phase_shift_bound_deg(const dynamic::Summary& s) {
+    return peak_phase_shift_bound_deg(strain_fit_residual(s));
+}
+
 /// What a case must meet for its |E*| and phi to be a quasi-static material response. Inertia
 /// and energy: the quick test's limits; the strain fit residual: above the largest of a
 /// default-run case whose peak and fitted phases agree (0.17).
@@ -373,7 +389,7 @@ struct CaseCheckLimits {
 };
 
 /// The checks `c` fails, each as a sentence; empty when it passes them all (phi_lsq must also
-/// lie in (0, 90) deg).
+/// lie in (0, 90) deg, and the peak phase within peak_phase_shift_bound_deg + 0.5 deg of it).
 inline std::vector<std::string> failed_checks(const CyclicCase& c, const CaseCheckLimits& l = {}) {
     std::vector<std::string> f;
     if (!(c.inertia_ratio < l.inertia_ratio))
@@ -389,6 +405,12 @@ inline std::vector<std::string> failed_checks(const CyclicCase& c, const CaseChe
     const double phi = c.summary.lsq.phase_deg;
     if (!(phi > 0.0 && phi < 90.0))
         f.push_back(detail::concat("lsq phase angle ", phi, " deg outside (0, 90)"));
+    // Half a degree on top for the sampling: the peak is located between samples.
+    const double apart = std::fabs(c.summary.peak_phase_deg.mean - phi);
+    const double bound = peak_phase_shift_bound_deg(residual) + 0.5;
+    if (!(apart <= bound))
+        f.push_back(detail::concat("peak and lsq phase angles ", apart, " deg apart, more than ",
+                                   bound, " deg that the strain's harmonics explain"));
     return f;
 }
 

@@ -92,8 +92,12 @@ inline void write_report_json(const std::string& path, const OilSandSample& samp
     kv("control", o.control == WallControl::platens ? "\"platens\"" : "\"servo\"");
     kv("platen_mass_kg", json_number(r.platen_mass));
     kv("maxwell_time_s", json_number(r.maxwell_time));
+    kv("relaxation_time_s", json_number(r.relaxation_time));
     kv("min_consolidation_time_s", json_number(r.min_time));
     kv("consolidation_time_s", json_number(r.consolidation_time));
+    kv("creep_strain_over_relaxation_time",
+       std::isfinite(r.creep_strain) ? json_number(r.creep_strain) : std::string("null"));
+    kv("creep_tolerance", json_number(o.creep_tolerance));
     kv("test_stage_time_step_s", json_number(r.test_time_step));
     kv("shrunk_pebbles", std::to_string(r.shrunk_pebbles));
     kv("largest_shrink_fraction", json_number(r.largest_shrink));

@@ -115,6 +115,7 @@ inline RunConfig read_run_config(Config& cfg, const std::filesystem::path& base)
     c.max_steps = s.get_count("max_steps", c.max_steps, 1, 10000000000);
     c.mass_scaling = s.get_or("mass_scaling", c.mass_scaling);
     c.relaxation_times = s.get_in("relaxation_times", c.relaxation_times, 0.0, 1e6);
+    c.creep_tolerance = s.get_in("creep_tolerance", c.creep_tolerance, 0.0, 1.0);
     c.relaxation_steps = s.get_count("relaxation_steps", c.relaxation_steps, 1, 1000000000);
     c.max_mass_scaling = s.get_in("max_mass_scaling", c.max_mass_scaling, 1.0, 1e20);
     {
