@@ -244,9 +244,10 @@ StudyOutput read_study_output(const char* variable) {
 // (-30, -20 degC) also the loop work equals the contact dissipation of each cycle. At 10 degC the
 // very soft synthetic bitumen (G1 ~ 3e5 Pa, Maxwell time 5 ms) has flowed out of the grain
 // contacts during consolidation and the quartz skeleton carries the load: nearly elastic
-// (phi ~ 1 deg), |E*| +5 % from 3 to 10 Hz (seen), and loops so thin that a grain rearrangement
-// within a cycle, which releases or stores some of the cycle's work, shifts the loop work off the
-// dissipation by up to a fifth (seen: 5 % at 10 Hz, 19 % at 3 Hz; docs/oil-sand.md).
+// (phi ~ 2 deg), |E*| +0.9 % from 3 to 10 Hz (seen; the measured cycles of a case agree within
+// 0.6 %, strain fit residual 0.009), and loops so thin that grains shifting within a cycle,
+// which store or release some of the cycle's work, move the loop work off the dissipation by
+// up to a fifth (seen: 8 % and 2 % here, 4-21 % in the default run; docs/oil-sand.md).
 TEST_CASE("quick oil-sand study: trends and consistency of the measured moduli" * doctest::skip()) {
     const auto [T, f, e, phi, el, phil, loop, diss, balance, inertia, ratio, residual, rows] =
         read_study_output("VISCODEM_QUICK_OUT");
@@ -267,7 +268,7 @@ TEST_CASE("quick oil-sand study: trends and consistency of the measured moduli" 
         CHECK(e[r] == rel_approx(el[r]).epsilon(0.05)); // peak and least squares agree
         // The strain is not a pure sinusoid (a second harmonic of 5 % of the fundamental at
         // -30 degC, 10 Hz): the peak lag strays from the fitted phase as far as that allows,
-        // plus half a degree for the sampling (seen: 6.9 deg against a bound of 7.3).
+        // plus half a degree for the sampling (seen: 4.6 deg against a bound of 7.4).
         CHECK(std::fabs(phi[r] - phil[r]) < peak_phase_shift_bound_deg(residual[r]) + 0.5);
         if (T[r] > 0.0) continue;
         CHECK(loop[r] == rel_approx(diss[r]).epsilon(0.05)); // loop work = contact dissipation
@@ -278,9 +279,9 @@ TEST_CASE("quick oil-sand study: trends and consistency of the measured moduli" 
 // tests/psd_cyclic.toml`: the sieve-curve sample (about 30 grains) at -30 degC, 10 and 3 Hz.
 // A sample this small has grains within the skin of grains in the neighbour lists found afresh
 // but not in the saved ones: the test stage must scale each body for both (run_cyclic_case). Its
-// grains also still rearrange in the measured cycles (at 3 Hz the per-cycle
-// modulus rises by a third, strain fit residual 0.42), so the peak lag is compared with the fitted
-// phase only within 10 degrees (seen: 8.8 at 10 Hz).
+// grains also still rearrange in the measured cycles (at 3 Hz the per-cycle modulus rises by a
+// third, strain fit residual 0.44, so the phase bound is infinite there); at 10 Hz the peak lag
+// is 4.6 deg from the fitted phase, within the bound of 10.0 its residual (0.058) allows.
 TEST_CASE("sieve-curve sample through the cyclic stage: consistency and trends" * doctest::skip()) {
     const auto [T, f, e, phi, el, phil, loop, diss, balance, inertia, ratio, residual, rows] =
         read_study_output("VISCODEM_PSD_OUT");

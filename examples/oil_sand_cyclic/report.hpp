@@ -482,7 +482,7 @@ inline void write_report(const std::string& path, const Study& study,
          "amplitude (0 for a linear viscoelastic response); the peak lag sees every harmonic, the "
          "fitted phase only the fundamental, so the two phase angles part as it grows. Peak phase "
          "bound: how far they may part, 2 e / sqrt(1 - 16 e^2) rad with e = sqrt(2) x the "
-         "residual, all of it taken as a second harmonic (the worst case).\n";
+         "residual, all of it taken as a second harmonic (the worst case for one).\n";
     o << "\nFigures: strain_response.png, modulus_phase.png, hysteresis.png (plot.py).\n";
 }
 
