@@ -113,6 +113,23 @@ TEST_CASE("the quick sample consolidates to the target at -30 and 10 degC") {
     }
 }
 
+TEST_CASE("at 10 degC the creep limit, not the minimum time, ends the quick consolidation") {
+    // The quick sample at 10 degC still creeps by more than 1e-3 per bitumen relaxation time
+    // after the minimum of 3: without the creep check it stops there, with it it goes on until
+    // the box strains have come to rest (same time step, same start).
+    const Prepared& p = prepare(10.0);
+    ConsolidationOptions unchecked = p.rc.consolidation;
+    unchecked.creep_tolerance = 0.0;
+    const ConsolidationResult r = consolidate(p.sample, p.rc.model, p.cal, unchecked);
+    MESSAGE("creep over the last relaxation time: ", r.creep_strain, " after ", r.steps,
+            " steps unchecked; ", p.result.creep_strain, " after ", p.result.steps, " checked");
+    CHECK(r.converged);
+    CHECK(r.time_step == p.result.time_step);
+    CHECK(r.creep_strain > p.rc.consolidation.creep_tolerance);
+    CHECK(p.result.creep_strain <= p.rc.consolidation.creep_tolerance);
+    CHECK(p.result.steps > r.steps);
+}
+
 TEST_CASE("a sample from the sieve curve: one connected body of clumps, the curve's sizes and "
           "the target fractions; it consolidates at -30 degC") {
     Config cfg = Config::parse("psd_csv = 'athabasca_psd.csv'\n"
