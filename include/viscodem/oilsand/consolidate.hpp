@@ -89,7 +89,7 @@ struct ConsolidationOptions {
     /// Maxwell time C_m / K_m: the Kelvin unit makes the relaxation slower, 13 x at 10 degC
     /// with the shipped fit, and a sample held for a few Maxwell times still creeps ...
     double relaxation_times = 3.0;
-    /// ... in about this many steps: uniform density scaling makes dt = n_tau tau_M / this.
+    /// ... in about this many steps: uniform density scaling makes dt = n_tau tau_R / this.
     std::size_t relaxation_steps = 50000;
     /// Creep: the box's vertical and horizontal strains must have changed by at most this over
     /// the last relaxation time tau_R (ASSUMED 1e-3; 0: not checked). A bitumen-rich sample at

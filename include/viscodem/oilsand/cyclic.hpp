@@ -370,8 +370,8 @@ inline double strain_fit_residual(const dynamic::Summary& s) {
 /// of cos(theta) + e cos(2 theta + psi) sits 2 e sin(psi) / (1 + 4 e cos(psi)) rad early, at most
 /// 2 e / sqrt(1 - 16 e^2) rad. All of the residual taken as that one harmonic, e = sqrt(2) x the
 /// relative rms residual, the worst case for a second harmonic; a creep that is not linear
-/// within the cycle can move a flat peak further (then the check flags the case). Infinite where e
-/// >= 1/4 (the peak may jump).
+/// within the cycle can move a flat peak further (then the check flags the case). Infinite
+/// from e = 1/4 on (the peak may jump).
 inline double peak_phase_shift_bound_deg(double strain_fit_residual) {
     const double e = std::sqrt(2.0) * strain_fit_residual;
     if (!(16.0 * e * e < 1.0)) return std::numeric_limits<double>::infinity();
