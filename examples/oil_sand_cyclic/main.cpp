@@ -105,9 +105,12 @@ int main(int argc, char** argv) try {
                     "consolidation at ", T, " degC did not converge in ", r.steps,
                     " steps (wall stresses ", r.wall_stress.bottom, ", ", r.wall_stress.right, ", ",
                     r.wall_stress.top, ", ", r.wall_stress.left, " Pa against ",
-                    rc.consolidation.target_stress, " Pa, box strains creeping ", r.creep_strain,
-                    " over the last bitumen relaxation time against creep_tolerance ",
-                    rc.consolidation.creep_tolerance,
+                    rc.consolidation.target_stress, " Pa, box strains creeping ",
+                    std::isfinite(r.creep_strain)
+                        ? detail::concat(r.creep_strain, " over the last bitumen relaxation time")
+                        : std::string("unmeasured: the run was shorter than one bitumen "
+                                      "relaxation time"),
+                    " against creep_tolerance ", rc.consolidation.creep_tolerance,
                     "): raise [sample.consolidation] max_steps or loosen its tolerance or "
                     "creep_tolerance (",
                     file, " and ", rc.consolidation.history_csv, " are kept)"));
