@@ -9,6 +9,7 @@
 #include "viscodem/io/png.hpp"
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
