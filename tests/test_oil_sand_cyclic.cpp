@@ -6,6 +6,7 @@
 
 #include "approx.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <complex>
 #include <cstdlib>
@@ -280,8 +281,9 @@ TEST_CASE("quick oil-sand study: trends and consistency of the measured moduli" 
 // A sample this small has grains within the skin of grains in the neighbour lists found afresh
 // but not in the saved ones: the test stage must scale each body for both (run_cyclic_case). Its
 // grains also still rearrange in the measured cycles (at 3 Hz the per-cycle modulus rises by a
-// third, strain fit residual 0.44, so the phase bound is infinite there); at 10 Hz the peak lag
-// is 4.6 deg from the fitted phase, within the bound of 10.0 its residual (0.058) allows.
+// third, strain fit residual 0.44, so the phase bound is infinite there and 10 degrees cap it);
+// at 10 Hz the peak lag is 4.6 deg from the fitted phase, within the bound of 10.0 its residual
+// (0.058) allows.
 TEST_CASE("sieve-curve sample through the cyclic stage: consistency and trends" * doctest::skip()) {
     const auto [T, f, e, phi, el, phil, loop, diss, balance, inertia, ratio, residual, rows] =
         read_study_output("VISCODEM_PSD_OUT");
@@ -295,7 +297,9 @@ TEST_CASE("sieve-curve sample through the cyclic stage: consistency and trends" 
         CHECK(phi[r] < 90.0);
         CHECK(phil[r] > 0.0);
         CHECK(phil[r] < 90.0);
-        CHECK(std::fabs(phi[r] - phil[r]) < peak_phase_shift_bound_deg(residual[r]) + 0.5);
+        // Never looser than 10 degrees: at 3 Hz the residual (0.44) leaves the bound infinite.
+        CHECK(std::fabs(phi[r] - phil[r]) <
+              std::min(10.0, peak_phase_shift_bound_deg(residual[r]) + 0.5));
         CHECK(e[r] == rel_approx(el[r]).epsilon(0.05));
         CHECK(loop[r] == rel_approx(diss[r]).epsilon(0.05));
     }

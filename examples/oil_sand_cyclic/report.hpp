@@ -419,12 +419,11 @@ inline void write_report(const std::string& path, const Study& study,
     for (const Prepared& p : prepared) {
         const auto& f = p.calibration.fit;
         const auto& r = p.consolidation;
-        const BurgersElement& e = p.calibration.contacts.bitumen_quartz.normal;
+        const oilsand::BitumenTimes times = oilsand::bitumen_times(p.calibration);
         o << "| " << p.temperature << " | " << f.shear.maxwell_stiffness << " | "
           << f.shear.maxwell_viscosity << " | " << f.shear.kelvin_stiffness << " | "
-          << f.shear.kelvin_viscosity << " | " << f.max_relative_error << " | "
-          << e.maxwell_viscosity / e.maxwell_stiffness << ", "
-          << 1.0 / burgers::relaxation_rates(e).r1 << " | " << p.bridge_volume << " | ";
+          << f.shear.kelvin_viscosity << " | " << f.max_relative_error << " | " << times.maxwell
+          << ", " << times.relaxation << " | " << p.bridge_volume << " | ";
         if (p.built)
             o << (r.converged ? "converged" : "**NOT converged**") << " in " << r.steps
               << " steps, " << r.consolidation_time << " s, creep " << r.creep_strain

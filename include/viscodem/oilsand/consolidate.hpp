@@ -64,6 +64,17 @@ inline WallControl parse_wall_control(const std::string& s) {
         "consolidation control must be \"platens\" or \"servo\", got \"", s, "\""));
 }
 
+/// The bitumen's Maxwell time C_m / K_m and its slower relaxation time 1 / r1 (bitumen-quartz
+/// normal contact) [s]: the consolidation ramps its target over the first and lasts a number of
+/// the second.
+struct BitumenTimes {
+    double maxwell = 0.0, relaxation = 0.0;
+};
+inline BitumenTimes bitumen_times(const BitumenCalibration& cal) {
+    const BurgersElement& e = cal.contacts.bitumen_quartz.normal;
+    return {e.maxwell_viscosity / e.maxwell_stiffness, 1.0 / burgers::relaxation_rates(e).r1};
+}
+
 struct ConsolidationOptions {
     double target_stress = 1e5; ///< sigma_0 [Pa]: ASSUMED (PHYSICS.md 9)
     double safety_factor = 0.3; ///< dt / dt_crit
@@ -390,9 +401,9 @@ inline ConsolidationResult consolidate(OilSandSample sample, const OilSandParame
     }
 
     // Uniform density scaling: n_tau relaxation times in relaxation_steps steps.
-    const BurgersElement& e = cal.contacts.bitumen_quartz.normal;
-    out.maxwell_time = e.maxwell_viscosity / e.maxwell_stiffness;
-    out.relaxation_time = 1.0 / burgers::relaxation_rates(e).r1;
+    const BitumenTimes times = bitumen_times(cal);
+    out.maxwell_time = times.maxwell;
+    out.relaxation_time = times.relaxation;
     out.min_time = o.relaxation_times * out.relaxation_time;
     const double dt_true = o.safety_factor * dt_crit;
     if (o.mass_scaling) {
