@@ -408,6 +408,16 @@ TEST_CASE("bad parameters and configs are refused with named errors") {
         Contains("micrograph.quartz_min_radius_px = 9 exceeds "
                  "micrograph.quartz_max_radius_px = 8"),
         input_error);
+    CHECK_THROWS_WITH_AS(image("[micrograph]\nwater_mass_fraction = 0.7\n"),
+                         Contains("micrograph.water_mass_fraction must be in [0, 0.49], got 0.7"),
+                         input_error);
+    CHECK_THROWS_WITH_AS(image("[micrograph]\nwater_film_px = 0\n"),
+                         Contains("micrograph.water_film_px must be in [1, 100], got 0"),
+                         input_error);
+    CHECK_THROWS_WITH_AS(read("psd_csv = 'athabasca_psd.csv'\ndsr_csv = 'bitumen_dsr.csv'\n"
+                              "[micrograph]\nwater_mass_fraction = 0.02\n"),
+                         Contains("micrograph.water_mass_fraction applies to image_png only"),
+                         input_error);
     const auto psd = [&](const std::string& keys) {
         return read("psd_csv = 'athabasca_psd.csv'\ndsr_csv = 'bitumen_dsr.csv'\n[psd]\n" + keys);
     };

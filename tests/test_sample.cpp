@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <fstream>
 #include <numbers>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -21,6 +22,7 @@
 #include "viscodem/sample/image.hpp"
 #include "viscodem/sample/pack.hpp"
 #include "viscodem/sample/psd.hpp"
+#include "viscodem/sample/water_films.hpp"
 #include "viscodem/simulation.hpp"
 
 using namespace viscodem;
@@ -497,6 +499,156 @@ TEST_CASE("micrograph: a small image written and read back gives its phase fract
     // shows only where no particle covers it.
     CHECK(std::fabs(r.quartz - t.count[0] / n) <= 0.02);
     CHECK(r.water <= t.count[2] / n);
+}
+
+TEST_CASE("water films: the pixels nearest a grain first, one grain at a time, then none") {
+    // Two round grains (radius 8 px) in bitumen, 40 px apart, a water pixel and an air pixel.
+    const int w = 60, h = 24;
+    std::vector<std::uint8_t> code(std::size_t(w) * h, 1);
+    std::vector<std::int32_t> grain(code.size(), -1);
+    const auto dist = [&](std::size_t k, int g) {
+        const double x = double(k % std::size_t(w)) + 0.5, y = double(k / std::size_t(w)) + 0.5;
+        return std::hypot(x - (10.0 + 40.0 * g), y - 12.0);
+    };
+    for (std::size_t k = 0; k < code.size(); ++k)
+        for (int g = 0; g < 2; ++g)
+            if (dist(k, g) <= 8.0) {
+                code[k] = 0;
+                grain[k] = g;
+            }
+    code[12 * w + 19] = 2; // beside grain 0
+    code[12 * w + 41] = 3; // beside grain 1
+    const auto count = [&](std::uint8_t c) { return std::count(code.begin(), code.end(), c); };
+    const auto bitumen = count(1);
+
+    std::vector<std::uint8_t> few = code;
+    const std::size_t n = lay_water_films(few, grain, 2, w, h, 12, {.thickness_px = 2.0},
+                                          [](std::size_t) { return true; });
+    CHECK(n == 12);
+    std::set<int> wetted;
+    for (std::size_t k = 0; k < few.size(); ++k)
+        if (few[k] == 2 && code[k] == 1) {
+            const int g = dist(k, 0) < dist(k, 1) ? 0 : 1;
+            wetted.insert(g);
+            // The ring next to the grain (every pixel of which touches it) comes first.
+            CHECK(dist(k, g) < 8.0 + 1.5);
+        }
+    CHECK(wetted.size() == 1); // 12 px: part of one grain's film
+    CHECK(std::count(few.begin(), few.end(), std::uint8_t(1)) == bitumen - 12);
+
+    // More than all films hold: every bitumen pixel within 2 px of a grain, and only those.
+    std::vector<std::uint8_t> all = code;
+    const std::size_t m = lay_water_films(all, grain, 2, w, h, 100000, {.thickness_px = 2.0},
+                                          [](std::size_t) { return true; });
+    std::size_t within = 0;
+    for (std::size_t k = 0; k < code.size(); ++k) {
+        if (code[k] != 1) continue;
+        CAPTURE(k);
+        // distance_to_outside measures centre to centre to the nearest quartz pixel.
+        double d = 1e9;
+        for (std::size_t q = 0; q < code.size(); ++q)
+            if (code[q] == 0) {
+                const double dx = double(int(k % std::size_t(w)) - int(q % std::size_t(w)));
+                const double dy = double(int(k / std::size_t(w)) - int(q / std::size_t(w)));
+                d = std::min(d, std::hypot(dx, dy));
+            }
+        within += d <= 2.0;
+        CHECK((all[k] == 2) == (d <= 2.0));
+    }
+    CHECK(m == within);
+    CHECK(all[12 * w + 41] == 3); // air and water pixels are left as they are
+    // `inside` limits the films to a window.
+    std::vector<std::uint8_t> left = code;
+    lay_water_films(left, grain, 2, w, h, 100000, {.thickness_px = 2.0},
+                    [&](std::size_t k) { return k % std::size_t(w) < 30; });
+    for (std::size_t k = 0; k < code.size(); ++k)
+        if (k % std::size_t(w) >= 30) CHECK(left[k] == code[k]);
+}
+
+TEST_CASE("micrograph water films: water_mass_fraction reached, the bitumen discs kept") {
+    const int w = 264, h = 176;
+    const TestImage t = make_test_image(w, h);
+    write_png_rgb(temp_path("films_phases.png"), t.rgb);
+    write_png_grey16(temp_path("films_labels.png"), t.labels);
+    write_json(temp_path("films.json"), "films_phases.png", "films_labels.png");
+    const auto water_by_mass = [](const PhaseFractions& f) {
+        return 1000.0 * f.water / (2650.0 * f.quartz + 1010.0 * f.bitumen + 1000.0 * f.water);
+    };
+    const MicrographSample dry = sample_from_micrograph(temp_path("films.json"), {});
+    const double w0 = water_by_mass(dry.image_fractions);
+    MicrographOptions o;
+    o.water_mass_fraction = 2.0 * w0;
+    const MicrographSample wet = sample_from_micrograph(temp_path("films.json"), o);
+    const double px = 4e-6, npx = double(w) * h;
+    MESSAGE("test image water ", w0, " by mass; films of ", wet.water_film_pixels, " px give ",
+            water_by_mass(wet.image_fractions), "; wet pebbles ", [&] {
+                std::set<std::uint32_t> p;
+                for (const auto& r : wet.water) p.insert(r.wetted.begin(), r.wetted.end());
+                return p.size();
+            }());
+    REQUIRE(wet.water_film_pixels > 0);
+    // Within one pixel of the target, and the image as drawn reported as it was.
+    CHECK(std::fabs(water_by_mass(wet.image_fractions) - 2.0 * w0) < 1.0e-4);
+    CHECK(wet.drawn_fractions.water == doctest::Approx(dry.image_fractions.water));
+    CHECK(wet.image_fractions.water ==
+          doctest::Approx(dry.image_fractions.water + double(wet.water_film_pixels) / npx));
+    CHECK(wet.image_fractions.bitumen ==
+          doctest::Approx(dry.image_fractions.bitumen - double(wet.water_film_pixels) / npx));
+    // The films take no room from the bitumen discs: the same particles, the film area
+    // booked out of the bitumen, the air unchanged.
+    CHECK(wet.bitumen_discs == dry.bitumen_discs);
+    REQUIRE(wet.assembly.pebble_count() == dry.assembly.pebble_count());
+    for (std::size_t k = 0; k < wet.assembly.pebble_count(); ++k) {
+        CHECK(wet.assembly.pebble_position[k].x == dry.assembly.pebble_position[k].x);
+        CHECK(wet.assembly.pebble_radius[k] == dry.assembly.pebble_radius[k]);
+    }
+    const double film = double(wet.water_film_pixels) * px * px;
+    CHECK(wet.water_film_area == doctest::Approx(film));
+    CHECK(wet.water_area == doctest::Approx(dry.water_area + film));
+    const double box = (wet.upper.x - wet.lower.x) * (wet.upper.y - wet.lower.y);
+    CHECK(wet.sample_fractions.bitumen ==
+          doctest::Approx(dry.sample_fractions.bitumen - film / box));
+    CHECK(wet.sample_fractions.air == doctest::Approx(dry.sample_fractions.air));
+    // Every film pixel was bitumen in the image, beside quartz; the films wet more grains.
+    std::size_t film_seen = 0;
+    for (const auto& reg : wet.water)
+        for (const Vec2& c : reg.pixels) {
+            const int x = int(c.x / px), y = h - 1 - int(c.y / px);
+            const std::size_t k = std::size_t(y) * w + x;
+            const Rgb col{t.rgb.rgb[3 * k], t.rgb.rgb[3 * k + 1], t.rgb.rgb[3 * k + 2]};
+            if (col == PhaseColours{}.water) continue;
+            ++film_seen;
+            CHECK(col == PhaseColours{}.bitumen);
+            bool beside = false;
+            for (int dy = -2; dy <= 2; ++dy)
+                for (int dx = -2; dx <= 2; ++dx) {
+                    const int xx = x + dx, yy = y + dy;
+                    if (xx >= 0 && yy >= 0 && xx < w && yy < h &&
+                        t.labels.value[std::size_t(yy) * w + xx] != 0)
+                        beside = true;
+                }
+            CHECK(beside);
+        }
+    CHECK(film_seen == wet.water_film_pixels);
+    const auto wetted = [](const MicrographSample& s) {
+        std::set<std::uint32_t> p;
+        for (const auto& r : s.water) p.insert(r.wetted.begin(), r.wetted.end());
+        return p.size();
+    };
+    CHECK(wetted(wet) > wetted(dry));
+
+    // Less water than the image holds, or more than films of the thickness can hold: named.
+    o.water_mass_fraction = 0.5 * w0;
+    CHECK_THROWS_WITH_AS(sample_from_micrograph(temp_path("films.json"), o),
+                         doctest::Contains("already holds more water"), input_error);
+    o.water_mass_fraction = 0.3;
+    o.water_films.thickness_px = 1.0;
+    CHECK_THROWS_WITH_AS(sample_from_micrograph(temp_path("films.json"), o),
+                         doctest::Contains("raise the film thickness"), input_error);
+    o.water_mass_fraction = 0.6;
+    CHECK_THROWS_WITH_AS(sample_from_micrograph(temp_path("films.json"), o),
+                         doctest::Contains("water_mass_fraction must be in [0, 0.5), got 0.6"),
+                         input_error);
 }
 
 TEST_CASE("micrograph: the shipped image, quick setting (synthetic data)") {

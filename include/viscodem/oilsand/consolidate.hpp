@@ -492,9 +492,12 @@ inline ConsolidationResult consolidate(OilSandSample sample, const OilSandParame
 }
 
 /// Area fractions of the consolidated assembly over the box: quartz and bitumen from the body
-/// masses (mass / (rho t)), water from the water volume, air the rest.
+/// masses (mass / (rho t)), water from the water volume, air the rest. film_volume: the part of
+/// the water in films that the bitumen discs overlie (OilSandSample::water_film_volume), taken
+/// out of the bitumen.
 inline PhaseFractions assembly_fractions(const Assembly& a, const BoxGeometry& box,
-                                         const OilSandParameters& p, double water_volume) {
+                                         const OilSandParameters& p, double water_volume,
+                                         double film_volume = 0.0) {
     double q = 0.0, b = 0.0;
     for (std::size_t k = 0; k < a.body_count(); ++k) {
         const bool bitumen = a.pebble_phase[a.body_first_pebble[k]] == phase::bitumen;
@@ -503,6 +506,7 @@ inline PhaseFractions assembly_fractions(const Assembly& a, const BoxGeometry& b
     }
     const double area = box.area();
     const double w = water_volume / a.thickness;
+    b -= film_volume / a.thickness;
     return {q / area, b / area, w / area, 1.0 - (q + b + w) / area};
 }
 

@@ -37,7 +37,8 @@ inline void write_report_json(const std::string& path, const OilSandSample& samp
     using internal::json_number;
     std::ofstream f(path);
     if (!f) throw input_error(viscodem::detail::concat("cannot write '", path, "'"));
-    const PhaseFractions a = assembly_fractions(r.state.assembly, r.box, p, sample.water_volume);
+    const PhaseFractions a = assembly_fractions(r.state.assembly, r.box, p, sample.water_volume,
+                                                sample.water_film_volume);
     const auto kv = [&](const char* k, const std::string& v, bool last = false) {
         f << "  \"" << k << "\": " << v << (last ? "\n" : ",\n");
     };
@@ -56,6 +57,9 @@ inline void write_report_json(const std::string& path, const OilSandSample& samp
     kv("image_area_fraction_bitumen", json_number(sample.input_fractions.bitumen));
     kv("image_area_fraction_water", json_number(sample.input_fractions.water));
     kv("image_area_fraction_air", json_number(sample.input_fractions.air));
+    kv("drawn_area_fraction_water", json_number(sample.drawn_fractions.water));
+    kv("water_film_pixels", std::to_string(sample.water_film_pixels));
+    kv("water_film_volume_m3", json_number(sample.water_film_volume));
     kv("porosity", json_number(1.0 - a.quartz));
     kv("clumps", std::to_string(sample.clumps));
     kv("discs", std::to_string(sample.discs));

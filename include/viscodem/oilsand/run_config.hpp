@@ -150,6 +150,15 @@ inline RunConfig read_run_config(Config& cfg, const std::filesystem::path& base)
     mo.crop_y = int(im.get_integer_in("crop_y_px", 0, 0, 1000000));
     mo.crop_width = int(im.get_integer_in("crop_width_px", 0, 0, 1000000));
     mo.crop_height = int(im.get_integer_in("crop_height_px", 0, 0, 1000000));
+    mo.water_mass_fraction = im.get_in("water_mass_fraction", mo.water_mass_fraction, 0.0, 0.49);
+    mo.water_films.thickness_px =
+        im.get_in("water_film_px", mo.water_films.thickness_px, 1.0, 100.0);
+    mo.water_films.seed =
+        std::uint64_t(im.get_or("water_film_seed", std::int64_t(mo.water_films.seed)));
+    if (!r.psd_csv.empty() && mo.water_mass_fraction > 0.0)
+        throw input_error(detail::concat(cfg.where(), ": ", im.path("water_mass_fraction"),
+                                         " applies to image_png only; the sieve-curve sample "
+                                         "takes its water from its volume fractions"));
     const bool crop_given = mo.crop_x || mo.crop_y || mo.crop_width || mo.crop_height;
     if (!r.psd_csv.empty() && (r.quick || crop_given))
         throw input_error(detail::concat(cfg.where(), ": ", cfg.path("quick"), " and the ",

@@ -3,7 +3,9 @@
 //
 // Micrograph (sample/image.hpp): clumps of quartz, bitumen discs; every quartz pebble that a
 // water region wets is marked phase::water (it keeps the quartz density: its clump's mass is
-// computed before). Water volume = water pixel area x t.
+// computed before). Water volume = water pixel area x t. MicrographOptions::water_mass_fraction
+// first lays water films on grains (sample/water_films.hpp) where the image resolves less water
+// than the sample holds.
 //
 // Sieve curve (sample/psd.hpp, pack.hpp, grain_shapes.hpp): a micrograph drawn from a packing,
 // so that both routes share one path from phase map to particles. PHYSICS.md section 9 volume
@@ -15,6 +17,7 @@
 //      half a median grain in from the packing's walls (grains cut there, as a micrograph crop
 //      cuts them), and the packing's porosity is corrected until the window holds 0.650 quartz;
 //   3. pore pixels: water films (water_film_px thick) on grains taken in a seeded random order
+//      (sample/water_films.hpp, as for a micrograph short of water)
 //      until 0.045 of the window is water (ASSUMED: water as films on the grains it wets;
 //      Takamura 1982 has 10-15 % of the pore space as connate water), then air where the pore is
 //      widest (0.008), bitumen in the rest;
@@ -38,6 +41,7 @@
 #include "viscodem/sample/image.hpp"
 #include "viscodem/sample/pack.hpp"
 #include "viscodem/sample/psd.hpp"
+#include "viscodem/sample/water_films.hpp"
 
 namespace viscodem::oilsand {
 
@@ -48,6 +52,9 @@ struct OilSandSample {
     std::size_t candidate_bridges = 0; ///< micrograph: wetted pairs within the bridge gap
     std::vector<WaterRegion> water;    ///< micrograph water regions (for drawing)
     PhaseFractions input_fractions;    ///< pixel fractions of the (cropped or drawn) map
+    PhaseFractions drawn_fractions;    ///< the same before water films were laid on it
+    std::size_t water_film_pixels = 0; ///< map pixels of water films (MicrographSample)
+    double water_film_volume = 0.0;    ///< [m^3], in water_volume, booked out of the bitumen
     PhaseFractions sample_fractions;   ///< particle areas over the box (water: its pixels)
     std::size_t grains_too_small = 0;  ///< grains of the map too thin for a pebble: left out
     std::size_t clumps = 0, discs = 0; ///< quartz bodies, bitumen discs
@@ -66,6 +73,9 @@ inline OilSandSample sample_from_micrograph_data(MicrographSample m) {
     s.lower = m.lower;
     s.upper = m.upper;
     s.input_fractions = m.image_fractions;
+    s.drawn_fractions = m.drawn_fractions;
+    s.water_film_pixels = m.water_film_pixels;
+    s.water_film_volume = m.water_film_area * s.assembly.thickness;
     s.sample_fractions = m.sample_fractions;
     s.grains_too_small = m.grains_too_small;
     s.clumps = m.grains;
@@ -128,36 +138,6 @@ struct PsdSampleOptions {
     }
 };
 
-namespace internal {
-/// Nearest quartz grain of every pixel (8-connected breadth-first growth from the grains):
-/// the grain a pore pixel's film belongs to. -1 where no grain is reachable.
-inline std::vector<std::int32_t> nearest_grain(const std::vector<std::int32_t>& grain, int w,
-                                               int h) {
-    std::vector<std::int32_t> near = grain;
-    std::vector<std::size_t> front, next;
-    for (std::size_t k = 0; k < grain.size(); ++k)
-        if (grain[k] >= 0) front.push_back(k);
-    while (!front.empty()) {
-        next.clear();
-        for (const std::size_t q : front) {
-            const int qx = int(q % std::size_t(w)), qy = int(q / std::size_t(w));
-            for (int dy = -1; dy <= 1; ++dy)
-                for (int dx = -1; dx <= 1; ++dx) {
-                    const int x = qx + dx, y = qy + dy;
-                    if (x < 0 || y < 0 || x >= w || y >= h) continue;
-                    const std::size_t r = std::size_t(y) * std::size_t(w) + std::size_t(x);
-                    if (near[r] < 0) {
-                        near[r] = near[q];
-                        next.push_back(r);
-                    }
-                }
-        }
-        std::swap(front, next);
-    }
-    return near;
-}
-} // namespace internal
-
 /// From a sieve curve (see the header comment for the recipe). `mo` sets the pebble and
 /// bitumen-disc resolution as for a micrograph (lengths in pixels of o.pixel_size); its
 /// densities and thickness are taken from `p`.
@@ -165,6 +145,9 @@ inline OilSandSample sample_from_psd(const SieveCurve& curve, const OilSandParam
                                      const PsdSampleOptions& o, MicrographOptions mo = {}) {
     o.validate();
     p.validate();
+    require(mo.water_mass_fraction == 0.0,
+            "psd: the sieve-curve sample draws its water from water_fraction; leave the "
+            "micrograph's water_mass_fraction at 0");
     const SieveCurve c = without_fines(curve, o.fines_cut);
     const std::vector<ClumpShape> shapes =
         o.shapes.count > 0 ? random_grain_shapes(o.shapes) : std::vector<ClumpShape>{};
@@ -266,25 +249,11 @@ inline OilSandSample sample_from_psd(const SieveCurve& curve, const OilSandParam
         if (!pore[k]) code[k] = 0;
     }
     const std::vector<double> depth = distance_to_outside(pore, W, H);
-    const std::vector<std::int32_t> near = internal::nearest_grain(grain, W, H);
-    std::vector<std::vector<std::size_t>> film(d.packed.assembly.body_count());
-    for (std::size_t k = 0; k < npx; ++k)
-        if (pore[k] && d.inside(k) && near[k] >= 0 && depth[k] <= o.water_film_px)
-            film[std::size_t(near[k])].push_back(k);
-    std::vector<std::size_t> order(film.size());
-    for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
-    std::mt19937_64 rng(o.seed + 17);
-    for (std::size_t i = order.size(); i > 1; --i) std::swap(order[i - 1], order[rng() % i]);
     const auto water_px = std::size_t(std::lround(o.water_fraction * double(window)));
-    std::size_t wet = 0;
-    for (const auto g : order) {
-        // The last film is cut to the pixels still wanted (nearest the grain first).
-        auto& f = film[g];
-        std::stable_sort(f.begin(), f.end(),
-                         [&](std::size_t a, std::size_t b) { return depth[a] < depth[b]; });
-        for (std::size_t k = 0; k < f.size() && wet < water_px; ++k, ++wet) code[f[k]] = 2;
-        if (wet >= water_px) break;
-    }
+    const std::size_t wet =
+        lay_water_films(code, grain, d.packed.assembly.body_count(), W, H, water_px,
+                        {.thickness_px = o.water_film_px, .seed = o.seed + 17},
+                        [&](std::size_t k) { return d.inside(k); });
     require(wet == water_px,
             detail::concat("psd: the films of all grains hold ", wet, " px, short of the ",
                            water_px, " px of water; raise water_film_px"));

@@ -16,7 +16,12 @@
 //   water    not particles. Each 8-connected water region is recorded (area, pixels, the
 //            pebbles it wets, the pairs of wetted pebbles of different bodies within
 //            bridge_gap_px of each other): the candidate liquid bridges. The caller sets the
-//            bridge volume V_b = (total water area x t) / number of bridges (PHYSICS.md §7, §9);
+//            bridge volume V_b = (total water area x t) / number of bridges (PHYSICS.md §7, §9).
+//            With water_mass_fraction set, water films are first laid on grains
+//            (water_films.hpp) until the map holds that much water by mass: the image resolves
+//            only the larger pockets of the connate water. The films wet their grains' pebbles
+//            and join the water regions, but take no room from the bitumen discs (placed on
+//            the image's bitumen): their area is booked as water, out of the bitumen;
 //   air      void.
 // Every initial overlap stays within max_overlap (0.2) of the smaller radius for bitumen discs
 // and within quartz_max_overlap (0.05) between quartz pebbles of different grains and at the
@@ -50,6 +55,7 @@
 #include "viscodem/io/json.hpp"
 #include "viscodem/io/png.hpp"
 #include "viscodem/sample/clump.hpp"
+#include "viscodem/sample/water_films.hpp"
 
 namespace viscodem {
 
@@ -136,7 +142,13 @@ struct MicrographOptions {
     double bridge_gap_px = 2.0;     ///< wetted pebbles closer than this make a candidate bridge
     double quartz_density = 2650.0; ///< [kg/m^3] PHYSICS.md §9
     double bitumen_density = 1010.0;
-    double thickness = 1.0;   ///< [m]
+    double thickness = 1.0; ///< [m]
+    /// Water by mass (over quartz + bitumen + water) the map is to hold: where it holds less,
+    /// water films are laid on its grains (water_films.hpp), taken from the bitumen beside
+    /// them. 0: the map's water as drawn.
+    double water_mass_fraction = 0.0;
+    double water_density = 1000.0;  ///< [kg/m^3], for water_mass_fraction
+    WaterFilmOptions water_films{}; ///< film thickness [px] and the grains' order
     int colour_tolerance = 0; ///< largest per-channel difference still matching a phase colour
     /// Crop [px] (from the top-left corner); crop_width = 0: the whole image.
     int crop_x = 0, crop_y = 0, crop_width = 0, crop_height = 0;
@@ -169,6 +181,13 @@ struct MicrographOptions {
                 detail::concat("colour_tolerance must be in [0, 128), got ", colour_tolerance));
         require(crop_x >= 0 && crop_y >= 0 && crop_width >= 0 && crop_height >= 0,
                 "crop offsets and sizes must be >= 0");
+        require(
+            water_mass_fraction >= 0.0 && water_mass_fraction < 0.5,
+            detail::concat("water_mass_fraction must be in [0, 0.5), got ", water_mass_fraction));
+        require_positive("water_density [kg/m^3]", water_density);
+        require(
+            water_films.thickness_px >= 1.0,
+            detail::concat("water film thickness must be >= 1 px, got ", water_films.thickness_px));
     }
 };
 
@@ -191,10 +210,15 @@ struct MicrographSample {
     std::size_t grains = 0;           ///< clumps made
     std::size_t grains_too_small = 0; ///< grains thinner than 2 min_radius: left out
     std::size_t quartz_pebbles = 0, bitumen_discs = 0;
-    PhaseFractions image_fractions; ///< pixel counts of the (cropped) image
+    PhaseFractions image_fractions; ///< pixel counts of the (cropped) map, films as water
+    PhaseFractions drawn_fractions; ///< pixel counts of the (cropped) image as drawn
+    /// Pixels of water films (water_mass_fraction): water regions in the map, but bitumen
+    /// to the disc placement; booked as water, out of the bitumen, in the fractions.
+    std::size_t water_film_pixels = 0;
+    double water_film_area = 0.0; ///< [m^2], inside water_area
     /// Particle areas over the box area: quartz = sum of the clumps' union areas, bitumen =
-    /// sum of pi r^2 (the mass fractions divided by rho t), water = recorded water area,
-    /// air = the rest (void).
+    /// sum of pi r^2 (the mass fractions divided by rho t) less the films' area, water =
+    /// recorded water area (films included), air = the rest (void).
     PhaseFractions sample_fractions;
 };
 
@@ -302,16 +326,20 @@ inline MicrographSample sample_from_micrograph(const RgbImage& phases, const Gre
     out.upper = {W * s, H * s};
     out.assembly.thickness = opt.thickness;
     const double npx = double(W) * H;
-    out.image_fractions = {count[0] / npx, count[1] / npx, count[2] / npx, count[3] / npx};
+    const auto fractions = [&] {
+        return PhaseFractions{count[0] / npx, count[1] / npx, count[2] / npx, count[3] / npx};
+    };
+    out.drawn_fractions = fractions();
 
     // Grain id per quartz pixel: the label, or a 4-connected region.
     std::vector<std::int32_t> grain(code.size(), -1);
     std::int32_t n_grains = 0;
-    const auto flood = [&](std::uint8_t phase_code, std::vector<std::int32_t>& id, bool eight) {
+    const auto flood = [&](const std::vector<std::uint8_t>& map, std::uint8_t phase_code,
+                           std::vector<std::int32_t>& id, bool eight) {
         std::int32_t n = 0;
         std::vector<std::size_t> stack;
         for (std::size_t k = 0; k < code.size(); ++k) {
-            if (code[k] != phase_code || id[k] >= 0) continue;
+            if (map[k] != phase_code || id[k] >= 0) continue;
             id[k] = n;
             stack.push_back(k);
             while (!stack.empty()) {
@@ -324,7 +352,7 @@ inline MicrographSample sample_from_micrograph(const RgbImage& phases, const Gre
                         const int x = qx + dx, y = qy + dy;
                         if (x < 0 || y < 0 || x >= W || y >= H) continue;
                         const std::size_t r = std::size_t(y) * W + x;
-                        if (code[r] == phase_code && id[r] < 0) {
+                        if (map[r] == phase_code && id[r] < 0) {
                             id[r] = n;
                             stack.push_back(r);
                         }
@@ -350,8 +378,39 @@ inline MicrographSample sample_from_micrograph(const RgbImage& phases, const Gre
                 grain[k] = it->second;
             }
     } else {
-        n_grains = flood(0, grain, false);
+        n_grains = flood(code, 0, grain, false);
     }
+    // The map the water regions are found in: the image's, with the films laid. The films
+    // take no room from the bitumen discs (a 10 nm film is a few thousandths of a pixel), so
+    // the discs are placed on the image's own bitumen; the films' area is booked as water in
+    // the fractions, out of the bitumen beside them.
+    std::vector<std::uint8_t> wet = code;
+    if (opt.water_mass_fraction > 0.0) {
+        // Bitumen pixels x become water: rho_w (n_w + x) = w (rho_q n_q + rho_b (n_b - x) +
+        // rho_w (n_w + x)).
+        const double w = opt.water_mass_fraction, rq = opt.quartz_density, rb = opt.bitumen_density,
+                     rw = opt.water_density;
+        const double nq = double(count[0]), nb = double(count[1]), nw = double(count[2]);
+        const double x = (w * (rq * nq + rb * nb + rw * nw) - rw * nw) / (rw * (1.0 - w) + w * rb);
+        if (x < -0.5)
+            throw input_error(detail::concat("water_mass_fraction = ", w, ": the micrograph '",
+                                             info.image, "' already holds more water (",
+                                             rw * nw / (rq * nq + rb * nb + rw * nw),
+                                             " by mass); films can only add water"));
+        const auto wanted = std::size_t(std::max(0.0, std::round(x)));
+        out.water_film_pixels = lay_water_films(wet, grain, std::size_t(n_grains), W, H, wanted,
+                                                opt.water_films, [](std::size_t) { return true; });
+        if (out.water_film_pixels < wanted)
+            throw input_error(detail::concat("water_mass_fraction = ", w, " needs ", wanted,
+                                             " px of water films in '", info.image, "', but films ",
+                                             opt.water_films.thickness_px,
+                                             " px thick on every grain hold ",
+                                             out.water_film_pixels, "; raise the film thickness"));
+    }
+    const double film_px = double(out.water_film_pixels);
+    out.image_fractions = fractions();
+    out.image_fractions.bitumen -= film_px / npx;
+    out.image_fractions.water += film_px / npx;
 
     // Fill each grain.
     struct Box {
@@ -521,7 +580,7 @@ inline MicrographSample sample_from_micrograph(const RgbImage& phases, const Gre
 
     // Water regions and what they wet.
     std::vector<std::int32_t> wid(code.size(), -1);
-    const std::int32_t n_water = flood(2, wid, true);
+    const std::int32_t n_water = flood(wet, 2, wid, true);
     out.water.resize(std::size_t(n_water));
     Assembly& as = out.assembly;
     detail::DiscGrid all{2.0 * std::max(rb, opt.quartz_fill.max_radius) * s, {}};
@@ -562,9 +621,11 @@ inline MicrographSample sample_from_micrograph(const RgbImage& phases, const Gre
             }
     }
     const double box_area = W * s * H * s;
-    out.sample_fractions = {quartz_area / box_area, bitumen_area / box_area,
-                            out.water_area / box_area,
-                            1.0 - (quartz_area + bitumen_area + out.water_area) / box_area};
+    const double film_area = film_px * s * s;
+    out.water_film_area = film_area;
+    out.sample_fractions = {
+        quartz_area / box_area, (bitumen_area - film_area) / box_area, out.water_area / box_area,
+        1.0 - (quartz_area + bitumen_area + out.water_area - film_area) / box_area};
     return out;
 }
 
