@@ -187,6 +187,35 @@ TEST_CASE("1 % noise: LSQ within 1 %") {
     }
 }
 
+TEST_CASE("peak in noise: the windowed parabola holds phi where three samples do not") {
+    // 0.5 % noise, as on a DEM strain: near the peak the cosine falls by only 5e-4 of its
+    // amplitude from one of 200 samples a cycle to the next, so the largest sample wanders.
+    const LinearCase c;
+    std::mt19937 rng(7);
+    std::normal_distribution<double> noise(0.0, 1.0);
+    Record r = c.record(200, 22, 0.0, 0.0);
+    for (std::size_t i = 0; i < r.t.size(); ++i) {
+        r.stress[i] += 0.005 * 0.5 * c.sigma_0 * noise(rng);
+        r.strain[i] += 0.005 * c.strain_amplitude() * noise(rng);
+    }
+    const auto windowed = analyse(r, {.frequency = c.f, .skip = 2});
+    const auto three = analyse(r, {.frequency = c.f, .skip = 2, .peak_half_window = 0.0});
+    double worst_windowed = 0.0, worst_three = 0.0;
+    for (std::size_t k = 2; k < windowed.cycles.size(); ++k) {
+        worst_windowed =
+            std::max(worst_windowed, std::fabs(windowed.cycles[k].peak.phase_deg - c.phase));
+        worst_three = std::max(worst_three, std::fabs(three.cycles[k].peak.phase_deg - c.phase));
+    }
+    MESSAGE("0.5 % noise, 20 cycles: worst peak phi error ", worst_windowed,
+            " deg windowed (+-30 deg), ", worst_three, " deg three-point; mean error ",
+            windowed.peak_phase_deg.mean - c.phase, " / ", three.peak_phase_deg.mean - c.phase);
+    // Least-squares vertex over ~33 samples: its scatter is about 0.3 deg here.
+    CHECK(worst_windowed < 1.0);
+    CHECK(std::fabs(windowed.peak_phase_deg.mean - c.phase) < 0.3);
+    CHECK(worst_three > 2.0 * worst_windowed);
+    CHECK(windowed.peak_modulus_detrended.mean == rel_approx(c.modulus).epsilon(0.02));
+}
+
 TEST_CASE("loop area of an ellipse is pi sigma_a eps_a sin phi, positive when strain lags") {
     const double f = 2.0, w = 2.0 * pi * f;
     const double sa = 4.0e4, sm = 6.0e4, ea = 1.5e-4;
@@ -360,6 +389,10 @@ TEST_CASE("bad input names the field and the value") {
 
     CHECK_THROWS_WITH_AS(run(r, {.frequency = c.f, .skip = 4}),
                          doctest::Contains("skip = 4 cycles leaves none of the 4"), input_error);
+    CHECK_THROWS_WITH_AS(run(r, {.frequency = c.f, .skip = 1, .peak_half_window = 0.3}),
+                         doctest::Contains("peak_half_window must be in [0, 0.25] of a period, "
+                                           "got 0.3"),
+                         input_error);
     CHECK_THROWS_WITH_AS(run(r, {.frequency = c.f, .start_time = -1.0}),
                          doctest::Contains("start_time [s] = -1 is before the first sample"),
                          input_error);

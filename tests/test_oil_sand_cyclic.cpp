@@ -144,10 +144,11 @@ TEST_CASE("the peak phase strays from the fitted one as far as a second harmonic
     // Strain = fundamental lagging the haversine stress by phi, plus a second harmonic of
     // relative amplitude e at phase psi: the fitted phase stays phi, the peak lag moves by
     // 2 e sin(psi) / (1 + 4 e cos(psi)), within peak_phase_shift_bound_deg, and near it for
-    // the worst psi.
+    // the worst psi. The least-squares parabola over +-30 deg that locates the peak smooths
+    // the harmonic a little (to 0.90 of the bound at this e); the three-point peak does not.
     constexpr double f = 5.0, phi = 20.0 * std::numbers::pi / 180.0, e = 0.05;
     constexpr std::size_t per_cycle = 400, cycles = 4;
-    double worst = 0.0, bound = 0.0;
+    double worst = 0.0, worst_three = 0.0, bound = 0.0;
     for (int k = 0; k < 24; ++k) {
         const double psi = 2.0 * std::numbers::pi * k / 24.0;
         std::vector<double> t, stress, strain;
@@ -166,11 +167,18 @@ TEST_CASE("the peak phase strays from the fitted one as far as a second harmonic
         bound = peak_phase_shift_bound_deg(s);
         CHECK(shift <= bound);
         worst = std::max(worst, shift);
+        const auto three = dynamic::analyse(t, stress, strain,
+                                            {.frequency = f, .skip = 1, .peak_half_window = 0.0});
+        const double shift_three = std::fabs(three.peak_phase_deg.mean - three.lsq.phase_deg);
+        CHECK(shift_three <= bound);
+        worst_three = std::max(worst_three, shift_three);
     }
     CHECK(bound ==
           doctest::Approx(2.0 * e / std::sqrt(1.0 - 16.0 * e * e) * 180.0 / std::numbers::pi)
               .epsilon(0.02));
-    CHECK(worst > 0.9 * bound);
+    CHECK(worst_three > 0.9 * bound);
+    CHECK(worst > 0.8 * bound);
+    CHECK(worst < worst_three);
 }
 
 TEST_CASE("cyclic options are checked by name") {
@@ -192,6 +200,8 @@ TEST_CASE("cyclic options are checked by name") {
           std::string::npos);
     CHECK(message({.frequency = 5.0, .max_strain = 0.0}).find("max_strain must be in (0, 1]") !=
           std::string::npos);
+    CHECK(message({.frequency = 5.0, .peak_half_window = 0.5})
+              .find("peak_half_window_periods must be in [0, 0.25], got 0.5") != std::string::npos);
 }
 
 TEST_CASE("a platen driven through the sample stops the run with a diagnostic") {

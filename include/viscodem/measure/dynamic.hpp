@@ -23,8 +23,13 @@
 // same value at both ends), so the detrended signal is the periodic part plus a constant and its
 // maximum is the true peak. A least-squares line over the cycle would not do: a sinusoid is
 // correlated with t over one period and would tilt the line. The peak of the detrended samples is
-// then refined by the parabola through it and its two neighbours, so phi is not quantised to
-// 360 deg / (samples per cycle).
+// then refined by a least-squares parabola over +-peak_half_window of a period around it (+-30
+// deg by default), so phi is neither quantised to 360 deg / (samples per cycle) nor set by the
+// noise of three samples. Near a maximum a cosine falls by only (h w)^2 / 2 between samples h
+// apart: at 200 samples a cycle that is 5e-4 of the amplitude, so a DEM strain with 0.5 %
+// contact noise moved the three-point peak by several degrees from cycle to cycle. For a clean
+// cosine the window's vertex is off by about 0.03 (w half_window)^2 of the centring error, which
+// the re-centring keeps within half a sample.
 // Both ranges are reported: `modulus` from the raw extremes (as the paper does; biased by the
 // drift within the cycle, e1 / f, compared with the peak-to-peak strain: for the synthetic 10 C
 // Burgers bitumen of PHYSICS.md section 9 it reads 34 % low at 10 Hz and 49 % low at 3 Hz),
@@ -39,6 +44,7 @@
 #include <string_view>
 #include <vector>
 
+#include <Eigen/Cholesky>
 #include <Eigen/QR>
 
 #include "viscodem/core/error.hpp"
@@ -49,6 +55,10 @@ struct Options {
     double frequency = 0.0;  ///< f [Hz] of the haversine, > 0
     double start_time = 0.0; ///< t0 [s]: cycle 0 starts here (HaversineSettings::start_time)
     std::size_t skip = 2;    ///< leading cycles (transient) left out of the means and whole fit
+    /// Peak refinement: a least-squares parabola through the samples within this fraction of
+    /// the period each side of the largest one (re-centred until the vertex stays at the same
+    /// sample). 0: the parabola through the largest sample and its two neighbours.
+    double peak_half_window = 1.0 / 12.0;
 };
 
 /// y(t) ~ offset + drift (t - t0) + cos_coef cos(w (t - t0)) + sin_coef sin(w (t - t0)),
@@ -210,11 +220,50 @@ struct DetrendedPeak {
     double peak_time = 0.0;
 };
 
+/// Vertex time of the least-squares parabola through (time[i], y(i)) for the samples within
+/// `half` [s] of time[centre], re-centred on the sample nearest the vertex (4 passes at most).
+/// The three-point vertex where the window holds fewer than 5 samples or the fit curves up.
+template <class Y>
+double window_vertex(std::span<const double> time, Y&& y, std::size_t centre, double half) {
+    const auto three_point = [&](std::size_t i) {
+        if (i == 0 || i + 1 >= time.size()) return time[i];
+        return parabola_vertex(time[i - 1], y(i - 1), time[i], y(i), time[i + 1], y(i + 1));
+    };
+    for (int pass = 0; pass < 4; ++pass) {
+        const double tc = time[centre];
+        const auto lo =
+            std::size_t(std::lower_bound(time.begin(), time.end(), tc - half) - time.begin());
+        const auto hi =
+            std::size_t(std::upper_bound(time.begin(), time.end(), tc + half) - time.begin());
+        if (hi - lo < 5) return three_point(centre);
+        // Columns 1, u, u^2 with u = (t - tc) / half in [-1, 1].
+        Eigen::Matrix3d ata = Eigen::Matrix3d::Zero();
+        Eigen::Vector3d aty = Eigen::Vector3d::Zero();
+        for (std::size_t i = lo; i < hi; ++i) {
+            const double u = (time[i] - tc) / half;
+            const Eigen::Vector3d row(1.0, u, u * u);
+            ata += row * row.transpose();
+            aty += row * y(i);
+        }
+        const Eigen::Vector3d c = ata.ldlt().solve(aty);
+        if (!(c[2] < 0.0)) return three_point(centre);
+        const double v = tc + std::clamp(-c[1] / (2.0 * c[2]), -1.0, 1.0) * half;
+        const auto next = std::size_t(std::lower_bound(time.begin(), time.end(), v) - time.begin());
+        std::size_t nearest = std::min(next, time.size() - 1);
+        if (next > 0 && (next == time.size() || v - time[next - 1] < time[next] - v))
+            nearest = next - 1;
+        if (nearest == centre) return v;
+        centre = nearest;
+    }
+    return time[centre];
+}
+
 /// Extremes of y over the window's samples, and the sub-sample peak of y minus the chord from
-/// (t_start, y(t_start)) to (t_end, y(t_end)). Neighbours outside the window (but inside the
-/// record) are used for the parabola when the maximum sits at the window's edge.
+/// (t_start, y(t_start)) to (t_end, y(t_end)), refined over +-half_window [s] (0: the three-point
+/// parabola). Samples outside the window (but inside the record) are used for the refinement
+/// when the maximum sits near the window's edge.
 inline DetrendedPeak detrended_peak(std::span<const double> time, std::span<const double> y,
-                                    const Window& w) {
+                                    const Window& w, double half_window = 0.0) {
     const double y_start = interpolate(time, y, w.t_start);
     const double slope = (interpolate(time, y, w.t_end) - y_start) / (w.t_end - w.t_start);
     const auto detrended = [&](std::size_t i) { return y[i] - slope * (time[i] - w.t_start); };
@@ -234,7 +283,9 @@ inline DetrendedPeak detrended_peak(std::span<const double> time, std::span<cons
     }
     p.range = d_max - d_min;
     p.peak_time = time[i_max];
-    if (i_max > 0 && i_max + 1 < time.size())
+    if (half_window > 0.0)
+        p.peak_time = window_vertex(time, detrended, i_max, half_window);
+    else if (i_max > 0 && i_max + 1 < time.size())
         p.peak_time = parabola_vertex(time[i_max - 1], detrended(i_max - 1), time[i_max], d_max,
                                       time[i_max + 1], detrended(i_max + 1));
     return p;
@@ -361,8 +412,9 @@ inline CycleMeasures measure_cycle(std::span<const double> time, std::span<const
     c.t_end = t_end;
     c.samples = w.end - w.begin;
 
-    const auto ps = detrended_peak(time, stress, w);
-    const auto pe = detrended_peak(time, strain, w);
+    const double half = o.peak_half_window * period;
+    const auto ps = detrended_peak(time, stress, w, half);
+    const auto pe = detrended_peak(time, strain, w, half);
     auto& p = c.peak;
     p.stress_max = ps.raw_max;
     p.stress_min = ps.raw_min;
@@ -415,9 +467,13 @@ inline CycleMeasures measure_cycle(std::span<const double> time, std::span<const
 
 /// All of it for one loading case. input_error for: sizes that differ, a non-finite value, time
 /// not strictly increasing, f <= 0, start_time before the record, fewer than 2 complete cycles,
-/// skip not below the number of cycles, or a cycle with fewer than 20 samples.
+/// skip not below the number of cycles, a cycle with fewer than 20 samples, or
+/// peak_half_window outside [0, 0.25].
 inline Summary analyse(std::span<const double> time, std::span<const double> stress,
                        std::span<const double> strain, const Options& o) {
+    require(o.peak_half_window >= 0.0 && o.peak_half_window <= 0.25,
+            detail::concat("dynamic peak_half_window must be in [0, 0.25] of a period, got ",
+                           o.peak_half_window));
     const std::size_t n = complete_cycles(time, stress, strain, o);
     if (n < 2)
         throw input_error(detail::concat("dynamic record holds ", n,

@@ -52,6 +52,8 @@ struct CyclicOptions {
     std::size_t cycles = 4;      ///< load cycles
     std::size_t skip_cycles = 1; ///< leading cycles left out of the means
     std::size_t samples_per_cycle = 200;
+    /// Peak times refined over +- this fraction of a period (dynamic::Options).
+    double peak_half_window = dynamic::Options{}.peak_half_window;
     double quasi_static_ratio = 20.0; ///< load period / lowest natural period
     double safety_factor = 0.3;       ///< dt / dt_crit
     /// Multiplier of the automatic scaled mass (see above); 0 or 1: automatic. 0.5 halves it.
@@ -75,6 +77,9 @@ struct CyclicOptions {
                 detail::concat("skip_cycles must be < cycles (", cycles, "), got ", skip_cycles));
         require(samples_per_cycle >= 20,
                 detail::concat("samples_per_cycle must be >= 20, got ", samples_per_cycle));
+        require(peak_half_window >= 0.0 && peak_half_window <= 0.25,
+                detail::concat("peak_half_window_periods must be in [0, 0.25], got ",
+                               peak_half_window));
         require_positive("quasi_static_ratio", quasi_static_ratio);
         require(safety_factor > 0.0 && safety_factor <= 1.0,
                 detail::concat("safety_factor must be in (0, 1], got ", safety_factor));
@@ -349,9 +354,11 @@ inline CyclicCase run_cyclic_case(const SampleData& prepared, const LawParameter
         out.dissipated_per_cycle.push_back((dissipation_at_sample[(c + 1) * o.samples_per_cycle] -
                                             dissipation_at_sample[c * o.samples_per_cycle]) /
                                            out.volume);
-    out.summary =
-        dynamic::analyse(out.time, out.stress, out.strain,
-                         {.frequency = o.frequency, .start_time = 0.0, .skip = o.skip_cycles});
+    out.summary = dynamic::analyse(out.time, out.stress, out.strain,
+                                   {.frequency = o.frequency,
+                                    .start_time = 0.0,
+                                    .skip = o.skip_cycles,
+                                    .peak_half_window = o.peak_half_window});
     out.wall_seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - clock0).count();
     return out;
