@@ -90,6 +90,8 @@ int main(int argc, char** argv) try {
             oilsand::OilSandSample sample = oilsand::build_sample(rc);
             p.built = true;
             p.map_fractions = sample.input_fractions;
+            p.drawn_fractions = sample.drawn_fractions;
+            p.water_film_pixels = sample.water_film_pixels;
             p.particle_fractions = sample.sample_fractions;
             const oilsand::ConsolidationResult r =
                 oilsand::consolidate(std::move(sample), rc.model, cal, rc.consolidation);

@@ -86,6 +86,7 @@ inline Study read_study(Config& cfg, const std::filesystem::path& base) {
     c.cycles = cfg.get_count("cycles", c.cycles, 2, 100000);
     c.skip_cycles = cfg.get_count("skip_cycles", c.skip_cycles, 0, 100000);
     c.samples_per_cycle = cfg.get_count("samples_per_cycle", c.samples_per_cycle, 20, 1000000);
+    c.peak_half_window = cfg.get_in("peak_half_window_periods", c.peak_half_window, 0.0, 0.25);
     c.seating_stress = cfg.get_in("seating_stress_Pa", c.seating_stress, 0.0, 1e12);
     c.amplitude = cfg.get_in("amplitude_stress_Pa", c.amplitude, 1e-9, 1e12);
     // Below a few natural periods per load period the platen and the grains' inertia are part
@@ -163,7 +164,8 @@ struct Prepared {
     SampleData state;
     double bridge_volume = 0.0;
     bool built = false; ///< the sample was built in this run (fractions below known)
-    viscodem::PhaseFractions map_fractions, particle_fractions;
+    viscodem::PhaseFractions drawn_fractions, map_fractions, particle_fractions;
+    std::size_t water_film_pixels = 0;
 };
 
 /// What the test stage needs of the prepare stage beyond the sample file.
@@ -384,6 +386,8 @@ inline void write_report(const std::string& path, const Study& study,
       << study.cyclic.amplitude << " Pa | ASSUMED |\n"
       << "| cycles (skipped), samples per cycle | " << study.cyclic.cycles << " ("
       << study.cyclic.skip_cycles << "), " << study.cyclic.samples_per_cycle << " | config |\n"
+      << "| peak times: least-squares parabola over +- | " << study.cyclic.peak_half_window
+      << " of a period around the largest sample (0: three samples) | config |\n"
       << "| time step safety dt/dt_crit, load period / natural period | "
       << study.cyclic.safety_factor << ", " << study.cyclic.quasi_static_ratio << " | config |\n"
       << "| mass scaling multiplier, platen mass | "
@@ -394,9 +398,14 @@ inline void write_report(const std::string& path, const Study& study,
                                          : std::string("automatic"))
       << " | config |\n\n";
     o << "## Sample phase fractions\n\nBy area; mass percentages of bitumen and water over "
-         "quartz + bitumen + water, against the study's 14.5 % and 2.2 % (PHYSICS.md 9). The map "
-         "is the (cropped or drawn) phase image, the particles are what the DEM sample holds "
-         "(water: its pixels, carried by bridges).\n\n"
+         "quartz + bitumen + water, against the study's 14.5 % and 2.2 % (PHYSICS.md 9). The "
+         "image is the (cropped or drawn) phase map as read; where [sample.micrograph] "
+         "water_mass_fraction asks for more water than the image resolves, water films are "
+         "laid on grains (ASSUMED: connate water is a film about 10 nm thick, far below a "
+         "pixel): they wet the grains and carry water to the bridges but take no room from the "
+         "bitumen discs, so their area is booked as water out of the bitumen beside them (map "
+         "with films). The particles are what the DEM sample holds (water: its pixels, carried "
+         "by bridges).\n\n"
       << "| T [degC] | of | quartz | bitumen | water | air | bitumen [% mass] | water [% mass] "
          "|\n|---|---|---|---|---|---|---|---|\n";
     for (const Prepared& p : prepared) {
@@ -404,8 +413,15 @@ inline void write_report(const std::string& path, const Study& study,
             o << "| " << p.temperature << " | sample of an earlier prepare stage | | | | | | |\n";
             continue;
         }
+        if (p.water_film_pixels > 0) {
+            const auto& f = p.drawn_fractions;
+            const auto [b, w] = mass_percent(f, m);
+            o << "| " << p.temperature << " | image | " << f.quartz << " | " << f.bitumen << " | "
+              << f.water << " | " << f.air << " | " << b << " | " << w << " |\n";
+        }
         for (const auto& [what, f] :
-             {std::pair{"map", p.map_fractions}, std::pair{"particles", p.particle_fractions}}) {
+             {std::pair{p.water_film_pixels > 0 ? "map with films" : "map", p.map_fractions},
+              std::pair{"particles", p.particle_fractions}}) {
             const auto [b, w] = mass_percent(f, m);
             o << "| " << p.temperature << " | " << what << " | " << f.quartz << " | " << f.bitumen
               << " | " << f.water << " | " << f.air << " | " << b << " | " << w << " |\n";
