@@ -11,6 +11,7 @@
 #include <functional>
 #include <numbers>
 #include <random>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -184,6 +185,56 @@ TEST_CASE("1 % noise: LSQ within 1 %") {
     for (std::size_t k = 2; k < s.cycles.size(); ++k) {
         CAPTURE(k);
         CHECK(s.cycles[k].lsq.modulus == rel_approx(c.modulus).epsilon(0.01));
+    }
+}
+
+TEST_CASE("window_vertex: sub-sample peak, record ends, few samples, no maximum") {
+    using dynamic::internal::window_vertex;
+    const double period = 1.0, h = period / 200.0, half = period / 12.0;
+    std::vector<double> t;
+    for (int i = 0; i <= 200; ++i) t.push_back(i * h);
+    const std::span<const double> ts(t);
+    const auto largest = [&](const auto& y) {
+        std::size_t m = 0;
+        for (std::size_t i = 1; i < t.size(); ++i)
+            if (y(i) > y(m)) m = i;
+        return m;
+    };
+    // A clean cosine peaking between samples: the window's vertex is off by about
+    // 0.03 (w half)^2 of the offset from the centre sample (header of dynamic.hpp), here
+    // 8e-3 of at most half a sample.
+    for (const double frac : {0.1, 0.37, 0.5, 0.81}) {
+        const double tp = 0.4 + frac * h;
+        const auto y = [&](std::size_t i) { return std::cos(2.0 * pi * (t[i] - tp) / period); };
+        CAPTURE(frac);
+        CHECK(std::fabs(window_vertex(ts, y, largest(y), half) - tp) < 0.01 * h);
+    }
+    // A peak past the record's end: the vertex stays on the record.
+    {
+        const auto y = [&](std::size_t i) { return std::cos(2.0 * pi * (t[i] - 1.03) / period); };
+        const double v = window_vertex(ts, y, largest(y), half);
+        CHECK(v >= t.front());
+        CHECK(v <= t.back());
+    }
+    // Fewer than 5 samples within the window (20 a cycle, +-1.7 samples): the three-point
+    // parabola.
+    {
+        std::vector<double> c;
+        for (int i = 0; i <= 20; ++i) c.push_back(i * period / 20.0);
+        const auto y = [&](std::size_t i) { return std::cos(2.0 * pi * (c[i] - 0.513) / period); };
+        const std::size_t m = 10;
+        CHECK(
+            window_vertex(std::span<const double>(c), y, m, half) ==
+            dynamic::internal::parabola_vertex(c[m - 1], y(m - 1), c[m], y(m), c[m + 1], y(m + 1)));
+    }
+    // No maximum to refine (a ramp: the fit does not curve down): the three-point vertex,
+    // which clamps to the last sample.
+    {
+        const auto y = [&](std::size_t i) { return t[i] * t[i]; };
+        CHECK(window_vertex(ts, y, t.size() - 1, half) == t.back());
+        const auto z = [&](std::size_t i) { return (t[i] - 0.5) * (t[i] - 0.5); };
+        CHECK(window_vertex(ts, z, 100, half) ==
+              dynamic::internal::parabola_vertex(t[99], z(99), t[100], z(100), t[101], z(101)));
     }
 }
 

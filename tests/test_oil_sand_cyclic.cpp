@@ -177,7 +177,7 @@ TEST_CASE("the peak phase strays from the fitted one as far as a second harmonic
           doctest::Approx(2.0 * e / std::sqrt(1.0 - 16.0 * e * e) * 180.0 / std::numbers::pi)
               .epsilon(0.02));
     CHECK(worst_three > 0.9 * bound);
-    CHECK(worst > 0.8 * bound);
+    CHECK(worst > 0.88 * bound); // 0.90 by an independent replica of the windowed fit
     CHECK(worst < worst_three);
 }
 

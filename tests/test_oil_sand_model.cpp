@@ -411,13 +411,19 @@ TEST_CASE("bad parameters and configs are refused with named errors") {
     CHECK_THROWS_WITH_AS(image("[micrograph]\nwater_mass_fraction = 0.7\n"),
                          Contains("micrograph.water_mass_fraction must be in [0, 0.49], got 0.7"),
                          input_error);
-    CHECK_THROWS_WITH_AS(image("[micrograph]\nwater_film_px = 0\n"),
+    CHECK_THROWS_WITH_AS(image("[micrograph]\nwater_mass_fraction = 0.02\nwater_film_px = 0\n"),
                          Contains("micrograph.water_film_px must be in [1, 100], got 0"),
                          input_error);
-    CHECK_THROWS_WITH_AS(read("psd_csv = 'athabasca_psd.csv'\ndsr_csv = 'bitumen_dsr.csv'\n"
-                              "[micrograph]\nwater_mass_fraction = 0.02\n"),
-                         Contains("micrograph.water_mass_fraction applies to image_png only"),
+    CHECK_THROWS_WITH_AS(
+        read("psd_csv = 'athabasca_psd.csv'\ndsr_csv = 'bitumen_dsr.csv'\n"
+             "[micrograph]\nwater_mass_fraction = 0.02\n"),
+        Contains("micrograph.water_mass_fraction = 0.02 applies to image_png only"), input_error);
+    CHECK_THROWS_WITH_AS(image("[micrograph]\nwater_film_px = 3\n"),
+                         Contains("micrograph.water_film_px is used only with "
+                                  "micrograph.water_mass_fraction > 0"),
                          input_error);
+    CHECK_THROWS_WITH_AS(image("[micrograph]\nwater_mass_fraction = 0.02\nwater_film_seed = -1\n"),
+                         Contains("micrograph.water_film_seed must be in [0, "), input_error);
     const auto psd = [&](const std::string& keys) {
         return read("psd_csv = 'athabasca_psd.csv'\ndsr_csv = 'bitumen_dsr.csv'\n[psd]\n" + keys);
     };

@@ -559,10 +559,26 @@ TEST_CASE("water films: the pixels nearest a grain first, one grain at a time, t
     CHECK(all[12 * w + 41] == 3); // air and water pixels are left as they are
     // `inside` limits the films to a window.
     std::vector<std::uint8_t> left = code;
-    lay_water_films(left, grain, 2, w, h, 100000, {.thickness_px = 2.0},
-                    [&](std::size_t k) { return k % std::size_t(w) < 30; });
-    for (std::size_t k = 0; k < code.size(); ++k)
+    const std::size_t in_window =
+        lay_water_films(left, grain, 2, w, h, 100000, {.thickness_px = 2.0},
+                        [&](std::size_t k) { return k % std::size_t(w) < 30; });
+    CHECK(in_window > 0);
+    std::size_t laid_left = 0;
+    for (std::size_t k = 0; k < code.size(); ++k) {
         if (k % std::size_t(w) >= 30) CHECK(left[k] == code[k]);
+        laid_left += left[k] == 2 && code[k] == 1;
+    }
+    CHECK(laid_left == in_window);
+    // The seed chooses which grain is wetted first: over seeds both come first.
+    std::set<int> first;
+    for (std::uint64_t seed = 1; seed <= 8; ++seed) {
+        std::vector<std::uint8_t> one = code;
+        lay_water_films(one, grain, 2, w, h, 5, {.thickness_px = 2.0, .seed = seed},
+                        [](std::size_t) { return true; });
+        for (std::size_t k = 0; k < one.size(); ++k)
+            if (one[k] == 2 && code[k] == 1) first.insert(dist(k, 0) < dist(k, 1) ? 0 : 1);
+    }
+    CHECK(first.size() == 2);
 }
 
 TEST_CASE("micrograph water films: water_mass_fraction reached, the bitumen discs kept") {
@@ -587,8 +603,21 @@ TEST_CASE("micrograph water films: water_mass_fraction reached, the bitumen disc
                 return p.size();
             }());
     REQUIRE(wet.water_film_pixels > 0);
-    // Within one pixel of the target, and the image as drawn reported as it was.
-    CHECK(std::fabs(water_by_mass(wet.image_fractions) - 2.0 * w0) < 1.0e-4);
+    // The pixel count the mass balance asks for, solved here independently:
+    // rho_w (n_w + x) = target (rho_q n_q + rho_b (n_b - x) + rho_w (n_w + x)).
+    {
+        const double nq = dry.image_fractions.quartz * npx, nb = dry.image_fractions.bitumen * npx,
+                     nw = dry.image_fractions.water * npx, target = 2.0 * w0;
+        double lo = 0.0, hi = nb; // bisection on x
+        for (int it = 0; it < 200; ++it) {
+            const double x = 0.5 * (lo + hi);
+            const double m =
+                1000.0 * (nw + x) / (2650.0 * nq + 1010.0 * (nb - x) + 1000.0 * (nw + x));
+            (m < target ? lo : hi) = x;
+        }
+        CHECK(double(wet.water_film_pixels) == std::round(0.5 * (lo + hi)));
+    }
+    CHECK(std::fabs(water_by_mass(wet.image_fractions) - 2.0 * w0) < 2.0e-5); // a pixel: 1.2e-5
     CHECK(wet.drawn_fractions.water == doctest::Approx(dry.image_fractions.water));
     CHECK(wet.image_fractions.water ==
           doctest::Approx(dry.image_fractions.water + double(wet.water_film_pixels) / npx));
@@ -641,13 +670,16 @@ TEST_CASE("micrograph water films: water_mass_fraction reached, the bitumen disc
     o.water_mass_fraction = 0.5 * w0;
     CHECK_THROWS_WITH_AS(sample_from_micrograph(temp_path("films.json"), o),
                          doctest::Contains("already holds more water"), input_error);
-    o.water_mass_fraction = 0.3;
+    o.water_mass_fraction = 0.1; // within the bitumen, beyond 1 px films (7.7 % at 2 px)
     o.water_films.thickness_px = 1.0;
     CHECK_THROWS_WITH_AS(sample_from_micrograph(temp_path("films.json"), o),
                          doctest::Contains("raise the film thickness"), input_error);
+    o.water_mass_fraction = 0.3; // more than all the bitumen
+    CHECK_THROWS_WITH_AS(sample_from_micrograph(temp_path("films.json"), o),
+                         doctest::Contains("more than all its"), input_error);
     o.water_mass_fraction = 0.6;
     CHECK_THROWS_WITH_AS(sample_from_micrograph(temp_path("films.json"), o),
-                         doctest::Contains("water_mass_fraction must be in [0, 0.5), got 0.6"),
+                         doctest::Contains("water_mass_fraction must be in [0, 0.49], got 0.6"),
                          input_error);
 }
 

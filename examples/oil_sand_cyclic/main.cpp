@@ -93,6 +93,12 @@ int main(int argc, char** argv) try {
             p.drawn_fractions = sample.drawn_fractions;
             p.water_film_pixels = sample.water_film_pixels;
             p.particle_fractions = sample.sample_fractions;
+            p.disc_fractions = sample.sample_fractions;
+            const double film = sample.water_film_volume /
+                                (sample.assembly.thickness * (sample.upper.x - sample.lower.x) *
+                                 (sample.upper.y - sample.lower.y));
+            p.disc_fractions.bitumen += film;
+            p.disc_fractions.water -= film;
             const oilsand::ConsolidationResult r =
                 oilsand::consolidate(std::move(sample), rc.model, cal, rc.consolidation);
             save_sample(r.state, file);

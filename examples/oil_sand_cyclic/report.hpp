@@ -165,6 +165,7 @@ struct Prepared {
     double bridge_volume = 0.0;
     bool built = false; ///< the sample was built in this run (fractions below known)
     viscodem::PhaseFractions drawn_fractions, map_fractions, particle_fractions;
+    viscodem::PhaseFractions disc_fractions; ///< particles with the films' area left on the discs
     std::size_t water_film_pixels = 0;
 };
 
@@ -405,7 +406,9 @@ inline void write_report(const std::string& path, const Study& study,
          "pixel): they wet the grains and carry water to the bridges but take no room from the "
          "bitumen discs, so their area is booked as water out of the bitumen beside them (map "
          "with films). The particles are what the DEM sample holds (water: its pixels, carried "
-         "by bridges).\n\n"
+         "by bridges), with the films booked the same way; 'discs as placed' leaves the films' "
+         "area on the bitumen discs, whose mass the DEM integrates: the bitumen discs are the "
+         "bitumen and the films between them and the grains.\n\n"
       << "| T [degC] | of | quartz | bitumen | water | air | bitumen [% mass] | water [% mass] "
          "|\n|---|---|---|---|---|---|---|---|\n";
     for (const Prepared& p : prepared) {
@@ -419,9 +422,11 @@ inline void write_report(const std::string& path, const Study& study,
             o << "| " << p.temperature << " | image | " << f.quartz << " | " << f.bitumen << " | "
               << f.water << " | " << f.air << " | " << b << " | " << w << " |\n";
         }
-        for (const auto& [what, f] :
-             {std::pair{p.water_film_pixels > 0 ? "map with films" : "map", p.map_fractions},
-              std::pair{"particles", p.particle_fractions}}) {
+        std::vector<std::pair<const char*, viscodem::PhaseFractions>> fraction_rows{
+            {p.water_film_pixels > 0 ? "map with films" : "map", p.map_fractions},
+            {"particles", p.particle_fractions}};
+        if (p.water_film_pixels > 0) fraction_rows.push_back({"discs as placed", p.disc_fractions});
+        for (const auto& [what, f] : fraction_rows) {
             const auto [b, w] = mass_percent(f, m);
             o << "| " << p.temperature << " | " << what << " | " << f.quartz << " | " << f.bitumen
               << " | " << f.water << " | " << f.air << " | " << b << " | " << w << " |\n";

@@ -221,21 +221,27 @@ struct DetrendedPeak {
 };
 
 /// Vertex time of the least-squares parabola through (time[i], y(i)) for the samples within
-/// `half` [s] of time[centre], re-centred on the sample nearest the vertex (4 passes at most).
-/// The three-point vertex where the window holds fewer than 5 samples or the fit curves up.
+/// `half` [s] of a centre sample, starting at the largest sample `peak` and re-centred on the
+/// sample nearest the vertex (4 passes at most; a vertex that falls between the same two samples
+/// from either side is kept). The vertex is clamped to the window's samples. The three-point
+/// vertex at `peak` where a window holds fewer than 5 samples, the fit curves up, or the centre
+/// wanders more than `half` from `peak` (no single maximum there to refine).
 template <class Y>
-double window_vertex(std::span<const double> time, Y&& y, std::size_t centre, double half) {
-    const auto three_point = [&](std::size_t i) {
-        if (i == 0 || i + 1 >= time.size()) return time[i];
-        return parabola_vertex(time[i - 1], y(i - 1), time[i], y(i), time[i + 1], y(i + 1));
+double window_vertex(std::span<const double> time, Y&& y, std::size_t peak, double half) {
+    const auto three_point = [&] {
+        if (peak == 0 || peak + 1 >= time.size()) return time[peak];
+        return parabola_vertex(time[peak - 1], y(peak - 1), time[peak], y(peak), time[peak + 1],
+                               y(peak + 1));
     };
+    std::size_t centre = peak, previous = time.size();
+    double v = time[peak];
     for (int pass = 0; pass < 4; ++pass) {
         const double tc = time[centre];
         const auto lo =
             std::size_t(std::lower_bound(time.begin(), time.end(), tc - half) - time.begin());
         const auto hi =
             std::size_t(std::upper_bound(time.begin(), time.end(), tc + half) - time.begin());
-        if (hi - lo < 5) return three_point(centre);
+        if (hi - lo < 5) return three_point();
         // Columns 1, u, u^2 with u = (t - tc) / half in [-1, 1].
         Eigen::Matrix3d ata = Eigen::Matrix3d::Zero();
         Eigen::Vector3d aty = Eigen::Vector3d::Zero();
@@ -246,16 +252,18 @@ double window_vertex(std::span<const double> time, Y&& y, std::size_t centre, do
             aty += row * y(i);
         }
         const Eigen::Vector3d c = ata.ldlt().solve(aty);
-        if (!(c[2] < 0.0)) return three_point(centre);
-        const double v = tc + std::clamp(-c[1] / (2.0 * c[2]), -1.0, 1.0) * half;
+        if (!(c[2] < 0.0)) return three_point();
+        v = std::clamp(tc - c[1] / (2.0 * c[2]) * half, time[lo], time[hi - 1]);
         const auto next = std::size_t(std::lower_bound(time.begin(), time.end(), v) - time.begin());
         std::size_t nearest = std::min(next, time.size() - 1);
         if (next > 0 && (next == time.size() || v - time[next - 1] < time[next] - v))
             nearest = next - 1;
-        if (nearest == centre) return v;
+        if (nearest == centre || nearest == previous) return v;
+        if (std::fabs(time[nearest] - time[peak]) > half) return three_point();
+        previous = centre;
         centre = nearest;
     }
-    return time[centre];
+    return v;
 }
 
 /// Extremes of y over the window's samples, and the sub-sample peak of y minus the chord from

@@ -153,12 +153,18 @@ inline RunConfig read_run_config(Config& cfg, const std::filesystem::path& base)
     mo.water_mass_fraction = im.get_in("water_mass_fraction", mo.water_mass_fraction, 0.0, 0.49);
     mo.water_films.thickness_px =
         im.get_in("water_film_px", mo.water_films.thickness_px, 1.0, 100.0);
-    mo.water_films.seed =
-        std::uint64_t(im.get_or("water_film_seed", std::int64_t(mo.water_films.seed)));
+    mo.water_films.seed = std::uint64_t(im.get_integer_in(
+        "water_film_seed", std::int64_t(mo.water_films.seed), 0, std::int64_t(1) << 53));
     if (!r.psd_csv.empty() && mo.water_mass_fraction > 0.0)
-        throw input_error(detail::concat(cfg.where(), ": ", im.path("water_mass_fraction"),
+        throw input_error(detail::concat(cfg.where(), ": ", im.path("water_mass_fraction"), " = ",
+                                         mo.water_mass_fraction,
                                          " applies to image_png only; the sieve-curve sample "
                                          "takes its water from its volume fractions"));
+    for (const char* key : {"water_film_px", "water_film_seed"})
+        if (im.has(key) && !(mo.water_mass_fraction > 0.0))
+            throw input_error(detail::concat(cfg.where(), ": ", im.path(key), " is used only with ",
+                                             im.path("water_mass_fraction"),
+                                             " > 0 (and image_png); set that, or leave it out"));
     const bool crop_given = mo.crop_x || mo.crop_y || mo.crop_width || mo.crop_height;
     if (!r.psd_csv.empty() && (r.quick || crop_given))
         throw input_error(detail::concat(cfg.where(), ": ", cfg.path("quick"), " and the ",
@@ -170,7 +176,8 @@ inline RunConfig read_run_config(Config& cfg, const std::filesystem::path& base)
                                          im.path("crop_*_px"),
                                          " keys both choose the crop: give one of them"));
     auto& ps = cfg.table("psd");
-    r.psd.seed = std::uint64_t(ps.get_or("seed", std::int64_t(r.psd.seed)));
+    r.psd.seed = std::uint64_t(
+        ps.get_integer_in("seed", std::int64_t(r.psd.seed), 0, std::int64_t(1) << 53));
     r.psd.grains = ps.get_count("grains", r.psd.grains, 4, 40000);
     r.psd.aspect = ps.get_in("aspect", r.psd.aspect, 0.05, 20.0);
     r.psd.pixel_size = ps.get_in("pixel_size_m", r.psd.pixel_size, 1e-9, 1.0);
@@ -185,7 +192,8 @@ inline RunConfig read_run_config(Config& cfg, const std::filesystem::path& base)
                                          " = ", gs.aspect_max));
     gs.roughness = ps.get_in("grain_roughness", gs.roughness, 0.0, 0.15);
     gs.max_pebbles = int(ps.get_integer_in("grain_max_pebbles", gs.max_pebbles, 2, 64));
-    gs.seed = std::uint64_t(ps.get_or("shape_seed", std::int64_t(gs.seed)));
+    gs.seed = std::uint64_t(
+        ps.get_integer_in("shape_seed", std::int64_t(gs.seed), 0, std::int64_t(1) << 53));
     cfg.finish();
 
     m.validate();

@@ -182,8 +182,8 @@ struct MicrographOptions {
         require(crop_x >= 0 && crop_y >= 0 && crop_width >= 0 && crop_height >= 0,
                 "crop offsets and sizes must be >= 0");
         require(
-            water_mass_fraction >= 0.0 && water_mass_fraction < 0.5,
-            detail::concat("water_mass_fraction must be in [0, 0.5), got ", water_mass_fraction));
+            water_mass_fraction >= 0.0 && water_mass_fraction <= 0.49,
+            detail::concat("water_mass_fraction must be in [0, 0.49], got ", water_mass_fraction));
         require_positive("water_density [kg/m^3]", water_density);
         require(
             water_films.thickness_px >= 1.0,
@@ -398,13 +398,17 @@ inline MicrographSample sample_from_micrograph(const RgbImage& phases, const Gre
                                              rw * nw / (rq * nq + rb * nb + rw * nw),
                                              " by mass); films can only add water"));
         const auto wanted = std::size_t(std::max(0.0, std::round(x)));
+        if (wanted > count[1])
+            throw input_error(detail::concat("water_mass_fraction = ", w, " needs ", wanted,
+                                             " px of water films in '", info.image,
+                                             "', more than all its ", count[1], " bitumen pixels"));
         out.water_film_pixels = lay_water_films(wet, grain, std::size_t(n_grains), W, H, wanted,
                                                 opt.water_films, [](std::size_t) { return true; });
         if (out.water_film_pixels < wanted)
             throw input_error(detail::concat("water_mass_fraction = ", w, " needs ", wanted,
                                              " px of water films in '", info.image, "', but films ",
                                              opt.water_films.thickness_px,
-                                             " px thick on every grain hold ",
+                                             " px thick (water_film_px) on every grain hold ",
                                              out.water_film_pixels, "; raise the film thickness"));
     }
     const double film_px = double(out.water_film_pixels);
