@@ -7,8 +7,10 @@
 // only the larger pockets, so it holds less water than the sample's measured content. To carry
 // that content, films are laid on whole grains in a seeded random order: the bitumen pixels
 // within `thickness_px` of a grain, nearest the grain first, become water, until the map holds
-// the water wanted (ASSUMED: films a pixel or two thick, the water taken from the bitumen
-// beside the grain). The sieve-curve route draws its water the same way into an empty pore.
+// the water wanted (ASSUMED: films a pixel or two thick, their water booked out of the bitumen
+// beside the grain). The caller decides what a film pixel is: sample_from_micrograph keeps the
+// bitumen discs on it (the film only wets the grain and carries water to the bridges); the
+// sieve-curve route lays its films into the empty pore before the bitumen, as gaps.
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
