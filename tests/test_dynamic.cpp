@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 #include <functional>
 #include <numbers>
 #include <random>
@@ -73,6 +74,16 @@ struct LinearCase {
             [this](double t) { return strain(t); });
     }
 };
+
+/// Adds normal noise of `relative` times the stress and strain amplitudes of c to r.
+void add_noise(Record& r, const LinearCase& c, double relative, std::uint32_t seed) {
+    std::mt19937 rng(seed);
+    std::normal_distribution<double> noise(0.0, 1.0);
+    for (std::size_t i = 0; i < r.t.size(); ++i) {
+        r.stress[i] += relative * 0.5 * c.sigma_0 * noise(rng);
+        r.strain[i] += relative * c.strain_amplitude() * noise(rng);
+    }
+}
 
 } // namespace
 
@@ -165,13 +176,8 @@ TEST_CASE("sub-sample peak: phi is not quantised at 100 samples per cycle on a s
 
 TEST_CASE("1 % noise: LSQ within 1 %") {
     const LinearCase c;
-    std::mt19937 rng(20240607);
-    std::normal_distribution<double> noise(0.0, 1.0);
     Record r = c.record(200, 12, 0.0, 0.0);
-    for (std::size_t i = 0; i < r.t.size(); ++i) {
-        r.stress[i] += 0.01 * 0.5 * c.sigma_0 * noise(rng);
-        r.strain[i] += 0.01 * c.strain_amplitude() * noise(rng);
-    }
+    add_noise(r, c, 0.01, 20240607);
     const auto s = analyse(r, {.frequency = c.f, .skip = 2});
     MESSAGE("1 % noise: LSQ |E*| rel err ", s.lsq.modulus / c.modulus - 1.0, ", phi err ",
             s.lsq.phase_deg - c.phase, " deg; peak |E*| ",
@@ -242,13 +248,8 @@ TEST_CASE("peak in noise: the windowed parabola holds phi where three samples do
     // 0.5 % noise, as on a DEM strain: near the peak the cosine falls by only 5e-4 of its
     // amplitude from one of 200 samples a cycle to the next, so the largest sample wanders.
     const LinearCase c;
-    std::mt19937 rng(7);
-    std::normal_distribution<double> noise(0.0, 1.0);
     Record r = c.record(200, 22, 0.0, 0.0);
-    for (std::size_t i = 0; i < r.t.size(); ++i) {
-        r.stress[i] += 0.005 * 0.5 * c.sigma_0 * noise(rng);
-        r.strain[i] += 0.005 * c.strain_amplitude() * noise(rng);
-    }
+    add_noise(r, c, 0.005, 7);
     const auto windowed = analyse(r, {.frequency = c.f, .skip = 2});
     const auto three = analyse(r, {.frequency = c.f, .skip = 2, .peak_half_window = 0.0});
     double worst_windowed = 0.0, worst_three = 0.0;

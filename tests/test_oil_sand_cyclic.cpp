@@ -258,7 +258,8 @@ StudyOutput read_study_output(const char* variable) {
 // (phi ~ 2 deg), |E*| +0.9 % from 3 to 10 Hz (seen; the measured cycles of a case agree within
 // 0.6 %, strain fit residual 0.009), and loops so thin that grains shifting within a cycle,
 // which store or release some of the cycle's work, move the loop work off the dissipation by
-// up to a fifth (seen: 8 % and 2 % here, 4-21 % in the default run; docs/oil-sand.md).
+// up to a fifth (seen: 8 % and 2 % here; 2.5-3.7 % in the default run, 4-21 % on its earlier
+// crop; docs/oil-sand.md).
 TEST_CASE("quick oil-sand study: trends and consistency of the measured moduli" * doctest::skip()) {
     const auto [T, f, e, phi, el, phil, loop, diss, balance, inertia, ratio, residual, rows] =
         read_study_output("VISCODEM_QUICK_OUT");
@@ -279,7 +280,7 @@ TEST_CASE("quick oil-sand study: trends and consistency of the measured moduli" 
         CHECK(e[r] == rel_approx(el[r]).epsilon(0.05)); // peak and least squares agree
         // The strain is not a pure sinusoid (a second harmonic of 5 % of the fundamental at
         // -30 degC, 10 Hz): the peak lag strays from the fitted phase as far as that allows,
-        // plus half a degree for the sampling (seen: 4.6 deg against a bound of 7.4).
+        // plus half a degree for the sampling (seen: 4.0 deg against a bound of 7.4).
         CHECK(std::fabs(phi[r] - phil[r]) < peak_phase_shift_bound_deg(residual[r]) + 0.5);
         if (T[r] > 0.0) continue;
         CHECK(loop[r] == rel_approx(diss[r]).epsilon(0.05)); // loop work = contact dissipation
