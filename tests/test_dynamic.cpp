@@ -194,6 +194,34 @@ TEST_CASE("1 % noise: LSQ within 1 %") {
     }
 }
 
+TEST_CASE("distortion: the second and third harmonics of a strain, none in a sinusoid") {
+    const LinearCase c;
+    const double t0 = 0.4;
+    // A clean sinusoid with drift: nothing but round-off.
+    const auto clean = analyse(c.record(100, 5, t0, 0.0), {.frequency = c.f, .start_time = t0});
+    CHECK(clean.strain_distortion.second < 1e-10);
+    CHECK(clean.strain_distortion.third < 1e-10);
+    CHECK(clean.stress_distortion.second < 1e-10);
+    // Harmonics 2 and 3 at 4 % and 1.5 % of the fundamental, at phases of their own: the fit
+    // holds every term of the signal, so it recovers them to round-off.
+    const double e2 = 0.04, e3 = 0.015;
+    const Record r = sample(
+        c.f, 100, 5, t0, 0.0, [&](double t) { return c.stress(t); },
+        [&](double t) {
+            const double a = c.strain_amplitude(), w = c.omega();
+            return c.strain(t) + e2 * a * std::cos(2.0 * w * t + 1.1) +
+                   e3 * a * std::sin(3.0 * w * t - 0.4);
+        });
+    const auto s = analyse(r, {.frequency = c.f, .start_time = t0});
+    CHECK(s.strain_distortion.second == rel_approx(e2).epsilon(1e-8));
+    CHECK(s.strain_distortion.third == rel_approx(e3).epsilon(1e-8));
+    CHECK(s.stress_distortion.second < 1e-10);
+    // The one-harmonic fit moves a little: over whole cycles a sine correlates with the drift
+    // column (t sin(k w t) does not average out), so the harmonics tilt the drift and the
+    // fundamental with it (0.048 deg here).
+    CHECK(std::fabs(s.lsq.phase_deg - c.phase) < 0.1);
+}
+
 TEST_CASE("window_vertex: sub-sample peak, record ends, few samples, no maximum") {
     using dynamic::internal::window_vertex;
     const double period = 1.0, h = period / 200.0, half = period / 12.0;

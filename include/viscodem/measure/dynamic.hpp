@@ -10,6 +10,7 @@
 //  * peak method (the paper's): |E*| = (sigma_max - sigma_min) / (eps_max - eps_min),
 //    phi = 360 deg f (t_peak,eps - t_peak,sigma);
 //  * least squares sinusoid with a linear drift, per cycle and over all cycles after `skip`;
+//  * the second and third harmonics over the fundamental (Distortion), over the same cycles;
 //  * the loop area, the integral of sigma d eps over the cycle.
 // Phase convention: strain lagging stress gives phi > 0. A passive linear-viscoelastic material
 // has phi in [0, 90 deg]; phi is wrapped to (-180, 180] deg and never clamped, so that a sign
@@ -118,6 +119,16 @@ struct CycleMeasures {
     double mean_stress = 0.0;      ///< time average over the cycle [Pa]
 };
 
+/// How far a response is from a sinusoid: the amplitudes of its second and third harmonics
+/// over the fundamental's, from one least-squares fit (offset, drift, harmonics 1 to 3) over
+/// whole cycles. 0 for a linear response to a sinusoidal load. The peak method is sensitive to
+/// them: a harmonic n of relative amplitude e moves the peak lag by up to n e rad (to first
+/// order), while the fitted phase is the fundamental's alone.
+struct Distortion {
+    double second = 0.0; ///< |c_2| / |c_1|
+    double third = 0.0;  ///< |c_3| / |c_1|
+};
+
 /// Mean and sample standard deviation over the cycles after `skip`.
 struct Spread {
     double mean = 0.0;
@@ -139,6 +150,8 @@ struct Summary {
     Spread loop_area_lve;              ///< [J/m^3]
     Spread strain_increment;           ///< per cycle [-]
     HarmonicEstimate lsq;              ///< one fit over all cycles after `skip`
+    Distortion stress_distortion;      ///< over the same cycles
+    Distortion strain_distortion;      ///< over the same cycles
 };
 
 namespace internal {
@@ -345,6 +358,33 @@ inline HarmonicEstimate fit_window(std::span<const double> time, std::span<const
     return h;
 }
 
+/// Distortion of y over the samples of w (whole cycles: the harmonics are then orthogonal to
+/// each other and to the offset, and nearly so to the drift).
+inline Distortion fit_distortion(std::span<const double> time, std::span<const double> y,
+                                 double frequency, double start_time, const Window& w) {
+    const std::size_t n = w.end - w.begin;
+    const double omega = 2.0 * std::numbers::pi * frequency;
+    const double t_mid = 0.5 * (w.t_start + w.t_end);
+    Eigen::MatrixXd a(n, 8);
+    Eigen::VectorXd rhs(n);
+    for (std::size_t r = 0; r < n; ++r) {
+        const std::size_t i = w.begin + r;
+        const double tau = time[i] - start_time;
+        const auto row = Eigen::Index(r);
+        a(row, 0) = 1.0;
+        a(row, 1) = frequency * (time[i] - t_mid);
+        for (int k = 1; k <= 3; ++k) {
+            a(row, 2 * k) = std::cos(k * omega * tau);
+            a(row, 2 * k + 1) = std::sin(k * omega * tau);
+        }
+        rhs(row) = y[i];
+    }
+    const Eigen::VectorXd x = Eigen::ColPivHouseholderQR<Eigen::MatrixXd>(a).solve(rhs);
+    const double first = std::hypot(x(2), x(3));
+    if (!(first > 0.0)) return {};
+    return {std::hypot(x(4), x(5)) / first, std::hypot(x(6), x(7)) / first};
+}
+
 inline Spread spread(const std::vector<CycleMeasures>& c, std::size_t skip,
                      double (*get)(const CycleMeasures&)) {
     Spread s;
@@ -528,6 +568,8 @@ inline Summary analyse(std::span<const double> time, std::span<const double> str
         internal::spread(c, sk, [](const CycleMeasures& m) { return m.strain_increment; });
     const auto w = internal::window(time, c[sk].t_start, c.back().t_end, tol);
     s.lsq = internal::fit_window(time, stress, strain, o.frequency, o.start_time, w);
+    s.stress_distortion = internal::fit_distortion(time, stress, o.frequency, o.start_time, w);
+    s.strain_distortion = internal::fit_distortion(time, strain, o.frequency, o.start_time, w);
     return s;
 }
 
