@@ -59,6 +59,10 @@ quick = true
                      "sample.temperature_C is not used by the study")
   viscodem_bad_study(not_quasi_static "quasi_static_ratio = 0.3" ""
                      "quasi_static_ratio must be in \\[5, 10000\\], got 0.3")
+  viscodem_bad_study(amplitude_count "amplitude_stress_Pa = [1e4, 2e4]" ""
+                     "amplitude_stress_Pa lists 2 amplitudes for 1 temperatures_C")
+  viscodem_bad_study(amplitude_entry "amplitude_stress_Pa = [-1e4]" ""
+                     "amplitude_stress_Pa entries must be in \\[1e-09, 1e\\+12\\], got -10000")
   viscodem_bad_study(missing_measured "measured_csv = \"no_such_file.csv\"" ""
                      "measured_csv: cannot read")
   viscodem_bad_study(quick_and_crop "" "[sample.micrograph]\ncrop_x_px = 5\n"

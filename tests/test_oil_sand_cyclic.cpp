@@ -131,6 +131,10 @@ TEST_CASE("failed_checks passes a steady lattice case and names each check a cas
     c.summary.lsq.strain.rms_residual = 0.5 * c.summary.lsq.strain.amplitude();
     CHECK(first(c).find("strain not a sinusoid (fit residual 0.5 >= 0.2)") != std::string::npos);
     c = ok;
+    c.summary.strain_distortion.second = 0.05;
+    CHECK(first(c).find("not in the linear range (strain second harmonic 5 % of the "
+                        "fundamental, >= 3 %): lower amplitude_stress_Pa") != std::string::npos);
+    c = ok;
     c.summary.lsq.phase_deg = -3.0;
     c.summary.peak_phase_deg.mean = -3.0;
     CHECK(first(c).find("lsq phase angle -3 deg outside (0, 90)") != std::string::npos);
@@ -221,7 +225,8 @@ TEST_CASE("a platen driven through the sample stops the run with a diagnostic") 
 namespace {
 // A study's summary.csv and checks.csv, from the folder named by the environment variable.
 struct StudyOutput {
-    std::vector<double> T, f, e, phi, el, phil, loop, diss, balance, inertia, ratio, residual;
+    std::vector<double> T, f, e, phi, el, phil, loop, diss, balance, inertia, ratio, residual,
+        second;
     std::size_t rows = 0;
 };
 
@@ -243,26 +248,26 @@ StudyOutput read_study_output(const char* variable) {
             checks.values("inertia_ratio"),
             checks.values("dt_over_dt_crit"),
             checks.values("strain_fit_residual"),
+            checks.values("strain_second_harmonic"),
             t.rows()};
 }
 } // namespace
 
 // Run by tests/oil_sand_cyclic.cmake on the output of `oil_sand_cyclic --config quick.toml`
-// (-30, -20 and 10 degC, 10 and 3 Hz, two conditioning cycles and two measured ones). What the
-// model gives with the SYNTHETIC data, checked as it is: at every temperature |E*| rises with
-// frequency and falls with temperature, both phase angles lie in (0, 90) and near each other,
-// peak and least squares moduli agree and the energy books close; where the bitumen carries load
-// (-30, -20 degC) also the loop work equals the contact dissipation of each cycle. At 10 degC the
-// very soft synthetic bitumen (G1 ~ 3e5 Pa, Maxwell time 5 ms) has flowed out of the grain
-// contacts during consolidation and the quartz skeleton carries the load: nearly elastic
-// (phi ~ 2 deg), |E*| +0.9 % from 3 to 10 Hz (seen; the measured cycles of a case agree within
-// 0.6 %, strain fit residual 0.009), and loops so thin that grains shifting within a cycle,
-// which store or release some of the cycle's work, move the loop work off the dissipation by
-// up to a fifth (seen: 8 % and 2 % here; 2.5-3.7 % in the default run, 4-21 % on its earlier
-// crop; docs/oil-sand.md).
+// (10, -20 and -30 degC, 10 and 3 Hz, two conditioning cycles and two measured ones; 50, 25 and
+// 25 kPa: quick.toml says why 10 degC keeps 50). What the model gives with the SYNTHETIC
+// data, checked as it is: at every temperature |E*| rises with frequency and falls with
+// temperature, both phase angles lie in (0, 90) and near each other, peak and least squares
+// moduli agree, the strain is nearly a sinusoid and the energy books close; where the bitumen
+// carries load (-30, -20 degC) the two phase angles agree within 5 % and the loop work equals
+// the contact dissipation of each cycle. At 10 degC the very soft synthetic bitumen (G1 ~ 3e5
+// Pa, Maxwell time 5 ms) has flowed out of the grain contacts during consolidation and the
+// quartz skeleton carries the load: nearly elastic (phi ~ 1-2 deg), and loops so thin that
+// grains shifting within a cycle, which store or release some of the cycle's work, move the
+// loop work off the dissipation by up to a fifth (seen: 15 % and 21 % here; docs/oil-sand.md).
 TEST_CASE("quick oil-sand study: trends and consistency of the measured moduli" * doctest::skip()) {
-    const auto [T, f, e, phi, el, phil, loop, diss, balance, inertia, ratio, residual, rows] =
-        read_study_output("VISCODEM_QUICK_OUT");
+    const auto [T, f, e, phi, el, phil, loop, diss, balance, inertia, ratio, residual, second,
+                rows] = read_study_output("VISCODEM_QUICK_OUT");
     REQUIRE(rows >= 4);
     for (std::size_t r = 0; r < rows; ++r) {
         CAPTURE(T[r]);
@@ -278,11 +283,20 @@ TEST_CASE("quick oil-sand study: trends and consistency of the measured moduli" 
         CHECK(phi[r] > 0.0);
         CHECK(phi[r] < 90.0);
         CHECK(e[r] == rel_approx(el[r]).epsilon(0.05)); // peak and least squares agree
-        // The strain is not a pure sinusoid (a second harmonic of 5 % of the fundamental at
-        // -30 degC, 10 Hz): the peak lag strays from the fitted phase as far as that allows,
-        // plus half a degree for the sampling (seen: 4.0 deg against a bound of 7.4).
+        // In the linear range (quick.toml's amplitudes; at 50 kPa the second harmonic was
+        // 5.5 % at -30 degC, 10 Hz, and the peak lag 4.0 deg ahead of the fitted phase).
+        CHECK(second[r] < 0.03);
+        // The peak lag strays from the fitted phase as far as the strain's harmonics allow,
+        // plus half a degree for the sampling.
         CHECK(std::fabs(phi[r] - phil[r]) < peak_phase_shift_bound_deg(residual[r]) + 0.5);
+        // At 10 degC phi is 1-2 deg, and harmonics of 0.4-1.2 % move the peak by tenths of a
+        // degree (a harmonic n of relative amplitude h by up to n h rad), a third or more of
+        // phi (seen: 1.5 against 2.1 deg at 10 Hz, 0.75 against 1.67 at 3 Hz): there only the
+        // bound above holds.
         if (T[r] > 0.0) continue;
+        // Where the bitumen carries load, the two phase angles agree within 5 % (seen: within
+        // 0.6 % but for -20 degC, 3 Hz, 4.0 %).
+        CHECK(phi[r] == rel_approx(phil[r]).epsilon(0.05));
         CHECK(loop[r] == rel_approx(diss[r]).epsilon(0.05)); // loop work = contact dissipation
     }
 }
@@ -296,8 +310,8 @@ TEST_CASE("quick oil-sand study: trends and consistency of the measured moduli" 
 // at 10 Hz the peak lag is 4.6 deg from the fitted phase, within the bound of 10.0 its residual
 // (0.058) allows.
 TEST_CASE("sieve-curve sample through the cyclic stage: consistency and trends" * doctest::skip()) {
-    const auto [T, f, e, phi, el, phil, loop, diss, balance, inertia, ratio, residual, rows] =
-        read_study_output("VISCODEM_PSD_OUT");
+    const auto [T, f, e, phi, el, phil, loop, diss, balance, inertia, ratio, residual, second,
+                rows] = read_study_output("VISCODEM_PSD_OUT");
     REQUIRE(rows == 2);
     for (std::size_t r = 0; r < rows; ++r) {
         CAPTURE(f[r]);

@@ -145,6 +145,7 @@ int main(int argc, char** argv) try {
         const double f = study.frequencies[k % nf];
         oilsand::CyclicOptions o = study.cyclic;
         o.frequency = f;
+        o.amplitude = study.amplitudes[k / nf];
         o.history_csv = dir + "history_" + tag(p.temperature, f) + ".csv";
         if (study.vtk) {
             o.vtk_dir = dir + "vtk";

@@ -42,6 +42,8 @@ struct Study {
     oilsand::CyclicOptions cyclic = study_cyclic_defaults(); ///< frequency set per case
     std::vector<double> temperatures{-30.0, 10.0};
     std::vector<double> frequencies{10.0, 7.0, 5.0, 3.0};
+    /// sigma_0 per temperature [Pa] (amplitude_stress_Pa: one number, or one per temperature).
+    std::vector<double> amplitudes;
     bool vtk = true;
     int threads = 0; ///< cases (and temperatures) run at once; 0: one per core
     std::string
@@ -88,7 +90,27 @@ inline Study read_study(Config& cfg, const std::filesystem::path& base) {
     c.samples_per_cycle = cfg.get_count("samples_per_cycle", c.samples_per_cycle, 20, 1000000);
     c.peak_half_window = cfg.get_in("peak_half_window_periods", c.peak_half_window, 0.0, 0.25);
     c.seating_stress = cfg.get_in("seating_stress_Pa", c.seating_stress, 0.0, 1e12);
-    c.amplitude = cfg.get_in("amplitude_stress_Pa", c.amplitude, 1e-9, 1e12);
+    // One amplitude, or one per temperature: a linear response wants a strain amplitude of the
+    // same order at every temperature (docs/oil-sand.md, "The load amplitude"), so a soft sample
+    // takes a smaller stress, while a stiff one needs enough stress to stand out of the noise.
+    if (cfg.is_array("amplitude_stress_Pa")) {
+        s.amplitudes = cfg.get<std::vector<double>>("amplitude_stress_Pa");
+        if (s.amplitudes.size() != s.temperatures.size())
+            throw input_error(detail::concat(cfg.where(), ": amplitude_stress_Pa lists ",
+                                             s.amplitudes.size(), " amplitudes for ",
+                                             s.temperatures.size(),
+                                             " temperatures_C: give one number, or one per "
+                                             "temperature"));
+        for (double a : s.amplitudes)
+            if (!(std::isfinite(a) && a >= 1e-9 && a <= 1e12))
+                throw input_error(detail::concat(
+                    cfg.where(), ": amplitude_stress_Pa entries must be in [1e-09, 1e+12], got ",
+                    a));
+        c.amplitude = s.amplitudes.front();
+    } else {
+        c.amplitude = cfg.get_in("amplitude_stress_Pa", c.amplitude, 1e-9, 1e12);
+        s.amplitudes.assign(s.temperatures.size(), c.amplitude);
+    }
     // Below a few natural periods per load period the platen and the grains' inertia are part
     // of the measured response: not quasi-static.
     c.quasi_static_ratio = cfg.get_in("quasi_static_ratio", c.quasi_static_ratio, 5.0, 1e4);
@@ -249,21 +271,54 @@ inline void write_summary(const std::string& dir, const std::vector<CaseRow>& ro
                     "compression positive; peak method on the detrended cycle, lsq = sinusoid "
                     "with drift over cycles after skip; loop area = integral of stress d(strain) "
                     "per cycle");
-    CsvWriter checks(dir + "checks.csv",
-                     {"temperature_C", "frequency_Hz", "mass_scaling", "mass_scaling_max",
-                      "platen_mass_kg", "time_step_s", "dt_over_dt_crit",
-                      "load_period_over_natural_period", "inertia_ratio", "platen_work_J",
-                      "stored_plus_dissipated_J", "mass_rescaling_loss_J", "energy_balance_error",
-                      "mass_rescalings", "mass_scaling_final", "strain_fit_residual",
-                      "peak_phase_bound_deg", "steps", "wall_s"});
+    CsvWriter checks(dir + "checks.csv", {"temperature_C",
+                                          "frequency_Hz",
+                                          "mass_scaling",
+                                          "mass_scaling_max",
+                                          "platen_mass_kg",
+                                          "time_step_s",
+                                          "dt_over_dt_crit",
+                                          "load_period_over_natural_period",
+                                          "inertia_ratio",
+                                          "platen_work_J",
+                                          "stored_plus_dissipated_J",
+                                          "mass_rescaling_loss_J",
+                                          "energy_balance_error",
+                                          "mass_rescalings",
+                                          "mass_scaling_final",
+                                          "amplitude_stress_Pa",
+                                          "strain_amplitude",
+                                          "strain_second_harmonic",
+                                          "strain_third_harmonic",
+                                          "strain_fit_residual",
+                                          "peak_phase_bound_deg",
+                                          "steps",
+                                          "wall_s"});
     for (const CaseRow& r : rows) {
         const auto& c = r.result;
-        checks.row({r.temperature, c.frequency, c.mass_scaling, c.mass_scaling_max, c.platen_mass,
-                    c.time_step, c.dt_over_dt_crit, c.load_period_over_natural, c.inertia_ratio,
-                    c.platen_work, c.stored_change + c.dissipated, c.rescaling_loss,
-                    c.energy_balance_error, double(c.mass_rescalings), c.mass_scaling_final,
-                    strain_fit_residual(c.summary), oilsand::peak_phase_shift_bound_deg(c.summary),
-                    double(c.steps), c.wall_seconds});
+        checks.row({r.temperature,
+                    c.frequency,
+                    c.mass_scaling,
+                    c.mass_scaling_max,
+                    c.platen_mass,
+                    c.time_step,
+                    c.dt_over_dt_crit,
+                    c.load_period_over_natural,
+                    c.inertia_ratio,
+                    c.platen_work,
+                    c.stored_change + c.dissipated,
+                    c.rescaling_loss,
+                    c.energy_balance_error,
+                    double(c.mass_rescalings),
+                    c.mass_scaling_final,
+                    c.amplitude,
+                    c.summary.lsq.strain.amplitude(),
+                    c.summary.strain_distortion.second,
+                    c.summary.strain_distortion.third,
+                    strain_fit_residual(c.summary),
+                    oilsand::peak_phase_shift_bound_deg(c.summary),
+                    double(c.steps),
+                    c.wall_seconds});
     }
     CsvWriter cycles(dir + "cycles.csv",
                      {"temperature_C", "frequency_Hz", "cycle", "dynamic_modulus_Pa",
@@ -325,6 +380,16 @@ inline std::string sample_text(const Study& study, const std::vector<Prepared>& 
     return t.str();
 }
 
+/// The load amplitude of each temperature, as the report lists it.
+inline std::string amplitudes_text(const Study& study) {
+    std::ostringstream t;
+    t.precision(3);
+    for (std::size_t k = 0; k < study.temperatures.size(); ++k)
+        t << (k ? "; " : "") << study.amplitudes[k] << " Pa at " << study.temperatures[k]
+          << " degC";
+    return t.str();
+}
+
 inline void write_report(const std::string& path, const Study& study,
                          const std::vector<Prepared>& prepared, const std::vector<CaseRow>& rows,
                          double seconds) {
@@ -383,8 +448,9 @@ inline void write_report(const std::string& path, const Study& study,
       << " bitumen relaxation times tau_R, box strains changed by at most "
       << study.sample.consolidation.creep_tolerance
       << " over the last tau_R | ASSUMED (PFC local damping 0.7) |\n"
-      << "| seating stress, amplitude | " << study.cyclic.seating_stress << ", "
-      << study.cyclic.amplitude << " Pa | ASSUMED |\n"
+      << "| seating stress | " << study.cyclic.seating_stress << " Pa | ASSUMED |\n"
+      << "| amplitude sigma_0 | " << amplitudes_text(study)
+      << " | ASSUMED, in the linear range (docs/oil-sand.md) |\n"
       << "| cycles (skipped), samples per cycle | " << study.cyclic.cycles << " ("
       << study.cyclic.skip_cycles << "), " << study.cyclic.samples_per_cycle << " | config |\n"
       << "| peak times: least-squares parabola over +- | " << study.cyclic.peak_half_window
@@ -481,14 +547,16 @@ inline void write_report(const std::string& path, const Study& study,
           << c.wall_seconds << " | " << checks_text(c) << " |\n";
     }
     o << "\nChecks: inertia ratio < 0.05 (quasi-static), energy error < 0.02, strain fit "
-         "residual < 0.2 (a steady sinusoidal response), 0 < phi_lsq < 90 deg, and the peak "
-         "phase within the bound that the strain's harmonics allow (+ 0.5 deg) of phi_lsq; a "
-         "case that fails one is reported, not a material property.\n";
+         "residual < 0.2 (a steady sinusoidal response), strain second harmonic < 3 % of the "
+         "fundamental (the linear range), 0 < phi_lsq < 90 deg, and the peak phase within the "
+         "bound that the strain's harmonics allow (+ 0.5 deg) of phi_lsq; a case that fails one "
+         "is reported, not a material property.\n";
     o << "\n## Results\n\n| T [degC] | f [Hz] | abs(E*) peak [Pa] | phi peak [deg] | abs(E*) lsq "
          "[Pa] | "
          "phi lsq [deg] | loop work [J/m3] | dissipated [J/m3] | strain per cycle | strain in "
-         "the first cycle | strain fit residual | peak phase bound [deg] |\n"
-         "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+         "the first cycle | strain amplitude | strain 2nd, 3rd harmonic [%] | strain fit "
+         "residual | peak phase bound [deg] |\n"
+         "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     for (const CaseRow& r : rows) {
         const auto& s = r.result.summary;
         o << "| " << r.temperature << " | " << r.result.frequency << " | "
@@ -496,13 +564,19 @@ inline void write_report(const std::string& path, const Study& study,
           << s.lsq.modulus << " | " << s.lsq.phase_deg << " | " << s.work.mean << " | "
           << mean_after(r.result.dissipated_per_cycle, s.skip) << " | " << s.strain_increment.mean
           << " | " << (s.cycles.empty() ? 0.0 : s.cycles.front().strain_increment) << " | "
-          << strain_fit_residual(s) << " | " << oilsand::peak_phase_shift_bound_deg(s) << " |\n";
+          << s.lsq.strain.amplitude() << " | " << 100.0 * s.strain_distortion.second << ", "
+          << 100.0 * s.strain_distortion.third << " | " << strain_fit_residual(s) << " | "
+          << oilsand::peak_phase_shift_bound_deg(s) << " |\n";
     }
     o << "\nStrain fit residual: rms residual of the strain's sinusoid-plus-drift fit over its "
          "amplitude (0 for a linear viscoelastic response); the peak lag sees every harmonic, the "
          "fitted phase only the fundamental, so the two phase angles part as it grows. Peak phase "
          "bound: how far they may part, 2 e / sqrt(1 - 16 e^2) rad with e = sqrt(2) x the "
-         "residual, all of it taken as a second harmonic (the worst case for one).\n";
+         "residual, all of it taken as a second harmonic (the worst case for one). Strain "
+         "harmonics: amplitudes of the strain's second and third harmonics over its fundamental "
+         "(a harmonic n of relative amplitude e moves the peak lag by up to n e rad); the "
+         "amplitude sigma_0 is in the linear range when they are small and |E*| does not change "
+         "with it.\n";
     o << "\nFigures: strain_response.png, modulus_phase.png, hysteresis.png (plot.py).\n";
 }
 

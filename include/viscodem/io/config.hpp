@@ -54,6 +54,8 @@ public:
     }
 
     bool has(const std::string& key) const { return table_->contains(key); }
+    /// Whether the key is given as an array (a key that takes a number or one per entry).
+    bool is_array(const std::string& key) const { return has(key) && (*table_)[key].is_array(); }
 
     /// A required value; numbers may be written as integers where a double is asked.
     template <class T>

@@ -48,7 +48,10 @@ using CyclicSim = Simulation<OilSandLaws, Leapfrog, StressPlatens, NoDamping>;
 struct CyclicOptions {
     double frequency = 10.0;     ///< f [Hz]
     double seating_stress = 1e5; ///< sigma between pulses [Pa] (absolute; default: consolidation)
-    double amplitude = 5e4;      ///< sigma_0 [Pa] above seating: ASSUMED
+    /// sigma_0 [Pa] above seating: ASSUMED. It belongs in the sample's linear range, which
+    /// depends on the sample and its temperature: failed_checks flags a strain second harmonic
+    /// of 3 % or more (the study's defaults: 25 kPa at -30 degC, 10 kPa at 10 degC).
+    double amplitude = 5e4;
     std::size_t cycles = 4;      ///< load cycles
     std::size_t skip_cycles = 1; ///< leading cycles left out of the means
     std::size_t samples_per_cycle = 200;
@@ -93,6 +96,7 @@ struct CyclicOptions {
 /// One loading case, measured.
 struct CyclicCase {
     double frequency = 0.0;
+    double amplitude = 0.0;                   ///< sigma_0 [Pa]
     dynamic::Summary summary;                 ///< |E*|, phi per cycle and over cycles skip..N-1
     std::vector<double> time, stress, strain; ///< the sampled history
     std::vector<double> dissipated_per_cycle; ///< contact dissipation / volume [J/m^3]
@@ -149,6 +153,7 @@ inline CyclicCase run_cyclic_case(const SampleData& prepared, const LawParameter
     const auto clock0 = std::chrono::steady_clock::now();
     CyclicCase out;
     out.frequency = o.frequency;
+    out.amplitude = o.amplitude;
     const double period = 1.0 / o.frequency;
     const BoxWalls walls{};
     const BoxGeometry box0 = box_geometry(prepared.assembly.walls, walls);
@@ -388,13 +393,17 @@ inline double peak_phase_shift_bound_deg(const dynamic::Summary& s) {
     return peak_phase_shift_bound_deg(strain_fit_residual(s));
 }
 
-/// What a case must meet for its |E*| and phi to be a quasi-static material response. Inertia
-/// and energy: the quick test's limits; the strain fit residual: above the largest of a
-/// default-run case whose peak and fitted phases agree (0.17).
+/// What a case must meet for its |E*| and phi to be a quasi-static, linear material response.
+/// Inertia and energy: the quick test's limits; the strain fit residual: above the largest of a
+/// default-run case whose peak and fitted phases agree (0.17); the strain's second harmonic:
+/// in an amplitude sweep of the quick sample at -30 degC, 10 Hz (docs/oil-sand.md, "The load
+/// amplitude") |E*| stayed within the scatter of the smallest amplitudes up to 2.7 % and was
+/// 7 % above them at 5.5 %.
 struct CaseCheckLimits {
     double inertia_ratio = 0.05;
     double energy_balance_error = 0.02;
     double strain_fit_residual = 0.2;
+    double strain_second_harmonic = 0.03;
 };
 
 /// The checks `c` fails, each as a sentence; empty when it passes them all (phi_lsq must also
@@ -411,6 +420,12 @@ inline std::vector<std::string> failed_checks(const CyclicCase& c, const CaseChe
     if (!(residual < l.strain_fit_residual))
         f.push_back(detail::concat("strain not a sinusoid (fit residual ", residual, " >= ",
                                    l.strain_fit_residual, "): phi is not a material phase"));
+    const double second = c.summary.strain_distortion.second;
+    if (!(second < l.strain_second_harmonic))
+        f.push_back(detail::concat("not in the linear range (strain second harmonic ",
+                                   100.0 * second,
+                                   " % of the fundamental, >= ", 100.0 * l.strain_second_harmonic,
+                                   " %): lower amplitude_stress_Pa"));
     const double phi = c.summary.lsq.phase_deg;
     if (!(phi > 0.0 && phi < 90.0))
         f.push_back(detail::concat("lsq phase angle ", phi, " deg outside (0, 90)"));
