@@ -398,7 +398,7 @@ inline double peak_phase_shift_bound_deg(const dynamic::Summary& s) {
 /// default-run case whose peak and fitted phases agree (0.17); the strain's second harmonic:
 /// in an amplitude sweep of the quick sample at -30 degC, 10 Hz (docs/oil-sand.md, "The load
 /// amplitude") |E*| stayed within the scatter of the smallest amplitudes up to 2.7 % and was
-/// 7 % above them at 5.5 %.
+/// about 8 % above them at 5.5 %.
 struct CaseCheckLimits {
     double inertia_ratio = 0.05;
     double energy_balance_error = 0.02;
