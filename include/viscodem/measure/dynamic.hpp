@@ -43,6 +43,8 @@
 #include <numbers>
 #include <span>
 #include <string_view>
+#include <tuple>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Cholesky>
@@ -312,16 +314,17 @@ inline DetrendedPeak detrended_peak(std::span<const double> time, std::span<cons
     return p;
 }
 
-/// Least squares fit of stress and strain on the samples of w (one design matrix, two right
-/// hand sides). Columns are 1, f (t - t_mid), cos, sin: centring and scaling time keeps the
-/// columns of order one, so the QR is well conditioned whatever t0 and the window length.
-inline HarmonicEstimate fit_window(std::span<const double> time, std::span<const double> stress,
-                                   std::span<const double> strain, double frequency,
-                                   double start_time, const Window& w) {
+/// Design matrix on the samples of w: columns 1, f (t - t_mid), then cos and sin of k w (t - t0)
+/// for k = 1 .. harmonics (centring and scaling time keeps the columns of order one, so the QR
+/// is well conditioned whatever t0 and the window length); and the stress and strain on the
+/// same rows, the two right hand sides.
+inline std::pair<Eigen::MatrixXd, Eigen::MatrixXd>
+design(std::span<const double> time, std::span<const double> stress, std::span<const double> strain,
+       double frequency, double start_time, const Window& w, int harmonics) {
     const std::size_t n = w.end - w.begin;
     const double omega = 2.0 * std::numbers::pi * frequency;
     const double t_mid = 0.5 * (w.t_start + w.t_end);
-    Eigen::MatrixXd a(n, 4);
+    Eigen::MatrixXd a(n, 2 + 2 * harmonics);
     Eigen::MatrixXd rhs(n, 2);
     for (std::size_t r = 0; r < n; ++r) {
         const std::size_t i = w.begin + r;
@@ -329,11 +332,24 @@ inline HarmonicEstimate fit_window(std::span<const double> time, std::span<const
         const auto row = Eigen::Index(r);
         a(row, 0) = 1.0;
         a(row, 1) = frequency * (time[i] - t_mid);
-        a(row, 2) = std::cos(omega * tau);
-        a(row, 3) = std::sin(omega * tau);
+        for (int k = 1; k <= harmonics; ++k) {
+            a(row, 2 * k) = std::cos(k * omega * tau);
+            a(row, 2 * k + 1) = std::sin(k * omega * tau);
+        }
         rhs(row, 0) = stress[i];
         rhs(row, 1) = strain[i];
     }
+    return {std::move(a), std::move(rhs)};
+}
+
+/// Least squares fit of stress and strain on the samples of w: offset, drift and the
+/// fundamental.
+inline HarmonicEstimate fit_window(std::span<const double> time, std::span<const double> stress,
+                                   std::span<const double> strain, double frequency,
+                                   double start_time, const Window& w) {
+    const std::size_t n = w.end - w.begin;
+    const double t_mid = 0.5 * (w.t_start + w.t_end);
+    const auto [a, rhs] = design(time, stress, strain, frequency, start_time, w, 1);
     const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(a);
     const Eigen::MatrixXd x = qr.solve(rhs);
     const Eigen::MatrixXd res = a * x - rhs;
@@ -358,31 +374,22 @@ inline HarmonicEstimate fit_window(std::span<const double> time, std::span<const
     return h;
 }
 
-/// Distortion of y over the samples of w (whole cycles: the harmonics are then orthogonal to
-/// each other and to the offset, and nearly so to the drift).
-inline Distortion fit_distortion(std::span<const double> time, std::span<const double> y,
-                                 double frequency, double start_time, const Window& w) {
-    const std::size_t n = w.end - w.begin;
-    const double omega = 2.0 * std::numbers::pi * frequency;
-    const double t_mid = 0.5 * (w.t_start + w.t_end);
-    Eigen::MatrixXd a(n, 8);
-    Eigen::VectorXd rhs(n);
-    for (std::size_t r = 0; r < n; ++r) {
-        const std::size_t i = w.begin + r;
-        const double tau = time[i] - start_time;
-        const auto row = Eigen::Index(r);
-        a(row, 0) = 1.0;
-        a(row, 1) = frequency * (time[i] - t_mid);
-        for (int k = 1; k <= 3; ++k) {
-            a(row, 2 * k) = std::cos(k * omega * tau);
-            a(row, 2 * k + 1) = std::sin(k * omega * tau);
-        }
-        rhs(row) = y[i];
-    }
-    const Eigen::VectorXd x = Eigen::ColPivHouseholderQR<Eigen::MatrixXd>(a).solve(rhs);
-    const double first = std::hypot(x(2), x(3));
-    if (!(first > 0.0)) return {};
-    return {std::hypot(x(4), x(5)) / first, std::hypot(x(6), x(7)) / first};
+/// Distortion of the stress and of the strain over the samples of w (whole cycles: the
+/// harmonics are then orthogonal to each other and to the offset, not quite to the drift).
+inline std::pair<Distortion, Distortion> fit_distortion(std::span<const double> time,
+                                                        std::span<const double> stress,
+                                                        std::span<const double> strain,
+                                                        double frequency, double start_time,
+                                                        const Window& w) {
+    const auto [a, rhs] = design(time, stress, strain, frequency, start_time, w, 3);
+    const Eigen::MatrixXd x = Eigen::ColPivHouseholderQR<Eigen::MatrixXd>(a).solve(rhs);
+    const auto of = [&](Eigen::Index c) {
+        const double first = std::hypot(x(2, c), x(3, c));
+        if (!(first > 0.0)) return Distortion{};
+        return Distortion{std::hypot(x(4, c), x(5, c)) / first,
+                          std::hypot(x(6, c), x(7, c)) / first};
+    };
+    return {of(0), of(1)};
 }
 
 inline Spread spread(const std::vector<CycleMeasures>& c, std::size_t skip,
@@ -568,8 +575,8 @@ inline Summary analyse(std::span<const double> time, std::span<const double> str
         internal::spread(c, sk, [](const CycleMeasures& m) { return m.strain_increment; });
     const auto w = internal::window(time, c[sk].t_start, c.back().t_end, tol);
     s.lsq = internal::fit_window(time, stress, strain, o.frequency, o.start_time, w);
-    s.stress_distortion = internal::fit_distortion(time, stress, o.frequency, o.start_time, w);
-    s.strain_distortion = internal::fit_distortion(time, strain, o.frequency, o.start_time, w);
+    std::tie(s.stress_distortion, s.strain_distortion) =
+        internal::fit_distortion(time, stress, strain, o.frequency, o.start_time, w);
     return s;
 }
 
