@@ -135,6 +135,10 @@ TEST_CASE("failed_checks passes a steady lattice case and names each check a cas
     CHECK(first(c).find("not in the linear range (strain second harmonic 5 % of the "
                         "fundamental, >= 3 %): lower amplitude_stress_Pa") != std::string::npos);
     c = ok;
+    c.summary.work.mean = 1.5 * c.summary.work.mean; // the sample gives up energy per cycle
+    CHECK(first(c).find("loop work and contact dissipation per cycle") != std::string::npos);
+    CHECK(loop_dissipation_mismatch(ok) < 0.01); // steady: they agree
+    c = ok;
     c.summary.lsq.phase_deg = -3.0;
     c.summary.peak_phase_deg.mean = -3.0;
     CHECK(first(c).find("lsq phase angle -3 deg outside (0, 90)") != std::string::npos);
@@ -264,7 +268,8 @@ StudyOutput read_study_output(const char* variable) {
 // Pa, Maxwell time 5 ms) has flowed out of the grain contacts during consolidation and the
 // quartz skeleton carries the load: nearly elastic (phi ~ 1-2 deg), and loops so thin that
 // grains shifting within a cycle, which store or release some of the cycle's work, move the
-// loop work off the dissipation by up to a fifth (seen: 15 % and 21 % here; docs/oil-sand.md).
+// loop work off the dissipation (seen: 7.7 % and 1.6 % here), within the run's own check of
+// 10 % (CaseCheckLimits::loop_dissipation_mismatch; docs/oil-sand.md).
 TEST_CASE("quick oil-sand study: trends and consistency of the measured moduli" * doctest::skip()) {
     const auto [T, f, e, phi, el, phil, loop, diss, balance, inertia, ratio, residual, second,
                 rows] = read_study_output("VISCODEM_QUICK_OUT");
@@ -283,6 +288,7 @@ TEST_CASE("quick oil-sand study: trends and consistency of the measured moduli" 
         CHECK(phi[r] > 0.0);
         CHECK(phi[r] < 90.0);
         CHECK(e[r] == rel_approx(el[r]).epsilon(0.05)); // peak and least squares agree
+        CHECK(loop[r] == rel_approx(diss[r]).epsilon(0.1)); // a steady cyclic state
         // In the linear range (quick.toml's amplitudes; at 50 kPa the second harmonic was
         // 5.5 % at -30 degC, 10 Hz, and the peak lag 4.0 deg ahead of the fitted phase).
         CHECK(second[r] < 0.03);

@@ -6,6 +6,8 @@ strain_response.png  strain (and applied stress) vs time, per temperature and fr
 modulus_phase.png    |E*| and phase angle vs frequency, both temperatures (measured overlaid)
 hysteresis.png       stress-strain loops per frequency
 temperature.png      |E*| and phase angle vs temperature per frequency (three or more temperatures)
+Cases that fail one of report.md's checks (checks.csv, failed_checks) are drawn with open markers:
+their |E*| and phase are not measurements of the material.
 All inputs of the study are SYNTHETIC (data/README.md); the figures say so.
 """
 import csv
@@ -36,6 +38,31 @@ def histories(out):
         if m:
             cases[(float(m.group(1)), float(m.group(2)))] = read(path)
     return cases
+
+
+def failed_cases(out):
+    path = os.path.join(out, "checks.csv")
+    if not os.path.exists(path):
+        return set()
+    return {(r["temperature_C"], r["frequency_Hz"]) for r in read(path)
+            if r.get("failed_checks", 0) > 0}
+
+
+def plot_cases(ax, rows, x, y, style, label, failed, **kw):
+    """A line through every case; open markers on the cases that fail a check."""
+    line = ax.plot([x(r) for r in rows], [y(r) for r in rows], style, label=label, **kw)[0]
+    bad = [r for r in rows if (r["temperature_C"], r["frequency_Hz"]) in failed]
+    if bad:
+        ax.plot([x(r) for r in bad], [y(r) for r in bad], line.get_marker(), ls="none",
+                color=line.get_color(), markerfacecolor="white", zorder=3)
+    return line
+
+
+def mark_failed_legend(axes, failed):
+    if failed:
+        for ax in axes:
+            ax.plot([], [], "o", color="0.4", markerfacecolor="white",
+                    label="open: fails a check (report.md)")
 
 
 def finish_modulus_phase(fig, a1, a2, xlabel, title, path):
@@ -78,14 +105,18 @@ def main():
     fig.tight_layout()
     fig.savefig(os.path.join(out, "strain_response.png"), dpi=120)
 
+    failed = failed_cases(out)
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4))
+    def frequency(r):
+        return r["frequency_Hz"]
+
     for t in temps:
-        rs = sorted((r for r in summary if r["temperature_C"] == t), key=lambda r: r["frequency_Hz"])
-        f = [r["frequency_Hz"] for r in rs]
-        a1.plot(f, [r["dynamic_modulus_Pa"] for r in rs], "o-", label=f"{t:g} degC, peak")
-        a1.plot(f, [r["dynamic_modulus_lsq_Pa"] for r in rs], "s--", label=f"{t:g} degC, lsq")
-        a2.plot(f, [r["phase_angle_deg"] for r in rs], "o-", label=f"{t:g} degC, peak")
-        a2.plot(f, [r["phase_angle_lsq_deg"] for r in rs], "s--", label=f"{t:g} degC, lsq")
+        rs = sorted((r for r in summary if r["temperature_C"] == t), key=frequency)
+        for ax, peak, lsq in ((a1, "dynamic_modulus_Pa", "dynamic_modulus_lsq_Pa"),
+                              (a2, "phase_angle_deg", "phase_angle_lsq_deg")):
+            plot_cases(ax, rs, frequency, lambda r: r[peak], "o-", f"{t:g} degC, peak", failed)
+            plot_cases(ax, rs, frequency, lambda r: r[lsq], "s--", f"{t:g} degC, lsq", failed)
+    mark_failed_legend((a1, a2), failed)
     if measured and os.path.exists(measured):
         m = read(measured)
         for t in sorted({r["temperature_C"] for r in m}):
@@ -116,15 +147,18 @@ def main():
     if len(temps) < 3:
         return
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4))
+    def temperature(r):
+        return r["temperature_C"]
+
     for f in freqs:
-        rs = sorted((r for r in summary if r["frequency_Hz"] == f), key=lambda r: r["temperature_C"])
-        t = [r["temperature_C"] for r in rs]
-        a1.plot(t, [r["dynamic_modulus_lsq_Pa"] for r in rs], "s-", label=f"{f:g} Hz, lsq")
-        a1.plot(t, [r["dynamic_modulus_Pa"] for r in rs], "o:", color=a1.lines[-1].get_color(),
-                label=f"{f:g} Hz, peak")
-        a2.plot(t, [r["phase_angle_lsq_deg"] for r in rs], "s-", label=f"{f:g} Hz, lsq")
-        a2.plot(t, [r["phase_angle_deg"] for r in rs], "o:", color=a2.lines[-1].get_color(),
-                label=f"{f:g} Hz, peak")
+        rs = sorted((r for r in summary if r["frequency_Hz"] == f), key=temperature)
+        for ax, lsq, peak in ((a1, "dynamic_modulus_lsq_Pa", "dynamic_modulus_Pa"),
+                              (a2, "phase_angle_lsq_deg", "phase_angle_deg")):
+            line = plot_cases(ax, rs, temperature, lambda r: r[lsq], "s-", f"{f:g} Hz, lsq",
+                              failed)
+            plot_cases(ax, rs, temperature, lambda r: r[peak], "o:", f"{f:g} Hz, peak", failed,
+                       color=line.get_color())
+    mark_failed_legend((a1, a2), failed)
     finish_modulus_phase(fig, a1, a2, "temperature [degC]",
                          "Dynamic modulus and phase angle vs temperature",
                          os.path.join(out, "temperature.png"))

@@ -292,6 +292,8 @@ inline void write_summary(const std::string& dir, const std::vector<CaseRow>& ro
                                           "strain_third_harmonic",
                                           "strain_fit_residual",
                                           "peak_phase_bound_deg",
+                                          "loop_dissipation_mismatch",
+                                          "failed_checks",
                                           "steps",
                                           "wall_s"});
     for (const CaseRow& r : rows) {
@@ -317,6 +319,8 @@ inline void write_summary(const std::string& dir, const std::vector<CaseRow>& ro
                     c.summary.strain_distortion.third,
                     strain_fit_residual(c.summary),
                     oilsand::peak_phase_shift_bound_deg(c.summary),
+                    oilsand::loop_dissipation_mismatch(c),
+                    double(failed_checks(c).size()),
                     double(c.steps),
                     c.wall_seconds});
     }
@@ -548,7 +552,8 @@ inline void write_report(const std::string& path, const Study& study,
     }
     o << "\nChecks: inertia ratio < 0.05 (quasi-static), energy error < 0.02, strain fit "
          "residual < 0.2 (a steady sinusoidal response), strain second harmonic < 3 % of the "
-         "fundamental (the linear range), 0 < phi_lsq < 90 deg, and the peak phase within the "
+         "fundamental (the linear range), loop work and contact dissipation per cycle within "
+         "10 % (a steady cyclic state), 0 < phi_lsq < 90 deg, and the peak phase within the "
          "bound that the strain's harmonics allow (+ 0.5 deg) of phi_lsq; a case that fails one "
          "is reported, not a material property.\n";
     o << "\n## Results\n\n| T [degC] | f [Hz] | abs(E*) peak [Pa] | phi peak [deg] | abs(E*) lsq "

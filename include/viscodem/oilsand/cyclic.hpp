@@ -399,11 +399,28 @@ inline double peak_phase_shift_bound_deg(const dynamic::Summary& s) {
 /// in an amplitude sweep of the quick sample at -30 degC, 10 Hz (docs/oil-sand.md, "The load
 /// amplitude") |E*| stayed within the scatter of the smallest amplitudes up to 2.7 % and was
 /// about 8 % above them at 5.5 %.
+/// Loop work against contact dissipation per measured cycle: |W - D| / D of their means over
+/// the cycles after skip (infinite without dissipation). They differ by the energy the sample
+/// stores or releases per cycle: 0 in a steady cyclic state, large while grains rearrange and
+/// give up energy stored in consolidation.
+inline double loop_dissipation_mismatch(const CyclicCase& c) {
+    const auto& d = c.dissipated_per_cycle;
+    const std::size_t skip = c.summary.skip;
+    if (d.size() <= skip) return std::numeric_limits<double>::infinity();
+    double mean = 0.0;
+    for (std::size_t k = skip; k < d.size(); ++k) mean += d[k] / double(d.size() - skip);
+    if (!(mean > 0.0)) return std::numeric_limits<double>::infinity();
+    return std::fabs(c.summary.work.mean - mean) / mean;
+}
+
 struct CaseCheckLimits {
     double inertia_ratio = 0.05;
     double energy_balance_error = 0.02;
     double strain_fit_residual = 0.2;
     double strain_second_harmonic = 0.03;
+    /// loop_dissipation_mismatch: the default run stays within 3.1 %; two crops not at rest at
+    /// 10 degC, with thin loops and clean sinusoidal strains, were 19-88 % off.
+    double loop_dissipation_mismatch = 0.1;
 };
 
 /// The checks `c` fails, each as a sentence; empty when it passes them all (phi_lsq must also
@@ -426,6 +443,12 @@ inline std::vector<std::string> failed_checks(const CyclicCase& c, const CaseChe
                                    100.0 * second,
                                    " % of the fundamental, >= ", 100.0 * l.strain_second_harmonic,
                                    " %): lower amplitude_stress_Pa"));
+    const double mismatch = loop_dissipation_mismatch(c);
+    if (!(mismatch < l.loop_dissipation_mismatch))
+        f.push_back(
+            detail::concat("loop work and contact dissipation per cycle ", 100.0 * mismatch,
+                           " % apart (>= ", 100.0 * l.loop_dissipation_mismatch,
+                           " %): the sample stores or releases energy from cycle to cycle"));
     const double phi = c.summary.lsq.phase_deg;
     if (!(phi > 0.0 && phi < 90.0))
         f.push_back(detail::concat("lsq phase angle ", phi, " deg outside (0, 90)"));
