@@ -107,6 +107,7 @@ def main():
 
     failed = failed_cases(out)
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4))
+
     def frequency(r):
         return r["frequency_Hz"]
 
@@ -147,6 +148,7 @@ def main():
     if len(temps) < 3:
         return
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4))
+
     def temperature(r):
         return r["temperature_C"]
 
