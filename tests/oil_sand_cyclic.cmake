@@ -19,6 +19,15 @@ if(VISCODEM_BUILD_EXAMPLES AND TARGET test_oil_sand_cyclic)
                       "quick oil-sand study*" VISCODEM_QUICK_OUT)
   viscodem_study_test(oil_sand_cyclic_psd ${PROJECT_SOURCE_DIR}/tests/psd_cyclic.toml
                       "sieve-curve sample through the cyclic stage*" VISCODEM_PSD_OUT)
+  # The quick study's figures: with three temperatures plot.py also draws temperature.png.
+  if(EXISTS /usr/bin/python3)
+    set(_quick_out ${PROJECT_BINARY_DIR}/oil_sand_cyclic_quick)
+    add_test(NAME oil_sand_cyclic_quick_plot
+             COMMAND sh -c "rm -f \"$1\"/*.png && /usr/bin/python3 \"$0\" \"$1\" && for f in strain_response modulus_phase hysteresis temperature; do test -s \"$1/$f.png\" || { echo \"no $f.png\"; exit 1; }; done"
+                     ${PROJECT_SOURCE_DIR}/examples/oil_sand_cyclic/plot.py ${_quick_out})
+    set_tests_properties(oil_sand_cyclic_quick_plot PROPERTIES
+                         FIXTURES_REQUIRED oil_sand_cyclic_quick_study TIMEOUT 120)
+  endif()
 endif()
 
 # Bad study configs: each must stop with a message that names the key (or says what went
