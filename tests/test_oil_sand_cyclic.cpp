@@ -105,6 +105,50 @@ TEST_CASE("a bitumen lattice gives the analytic viscoelastic modulus of its colu
     }
 }
 
+TEST_CASE("the lattice's modulus splits by contact law as the Love-Weber branches weigh it") {
+    // Per contact law, the Love-Weber stresses add up to the whole.
+    const LawParameters laws = lattice_laws();
+    const SampleData sample = lattice_sample(laws);
+    Simulation<OilSandLaws> sim(sample.assembly, laws, {.time_step = 1e-9, .log = nullptr});
+    for (double squeeze : {0.0, 1e-3}) {
+        for (Wall& w : sim.assembly().walls) {
+            const Vec2 in = squeeze * radius * w.normal();
+            w.a = w.a + in;
+            w.b = w.b + in;
+        }
+        sim.compute_forces(false, 0.0);
+        const double area = box_geometry(sim.assembly().walls).area();
+        const StressTensor whole = contact_stress(sim, area);
+        StressTensor sum;
+        for (const StressTensor& r : contact_stress_by_rule(sim, area)) {
+            sum.xx += r.xx;
+            sum.yy += r.yy;
+        }
+        CAPTURE(squeeze);
+        CHECK(sum.yy == rel_approx(whole.yy).epsilon(1e-12));
+        CHECK(sum.xx == rel_approx(whole.xx).epsilon(1e-12));
+    }
+    // Each column's bitumen contacts and its two wall contacts carry one force in series. The
+    // Love-Weber sum weighs a contact by its branch: 2R for a bitumen pair, R for a wall (the
+    // disc's half). So (N_y - 1) / N_y of the modulus is the bitumen's, 1 / N_y the walls',
+    // in phase, and the laws add up to the platen's fit.
+    const CyclicCase c = lattice_case(5.0);
+    const auto& law = c.modulus_by_rule;
+    std::complex<double> total{};
+    for (const auto& e : law) total += e;
+    const std::complex<double> platen =
+        std::polar(c.summary.lsq.modulus, c.summary.lsq.phase_deg * std::numbers::pi / 180.0);
+    CHECK(std::abs(total - platen) < 0.01 * std::abs(platen));
+    const std::complex<double> bitumen = law[rule::bitumen_bitumen] / total;
+    const std::complex<double> walls = law[rule::wall] / total;
+    CHECK(bitumen.real() == rel_approx(double(ny - 1) / ny).epsilon(0.01));
+    CHECK(walls.real() == rel_approx(1.0 / ny).epsilon(0.05));
+    CHECK(std::fabs(bitumen.imag()) < 0.002);
+    for (std::size_t r : {rule::quartz_quartz, rule::water_water, rule::water_quartz,
+                          rule::bitumen_quartz, rule::bitumen_water})
+        CHECK(law[r] == std::complex<double>{});
+}
+
 TEST_CASE("halving the mass scaling changes |E*| and phi by at most 2 %") {
     const CyclicCase automatic = lattice_case(5.0);
     REQUIRE(automatic.mass_scaling > 2.0);
@@ -287,7 +331,7 @@ TEST_CASE("quick oil-sand study: trends and consistency of the measured moduli" 
         CHECK(phil[r] < 90.0);
         CHECK(phi[r] > 0.0);
         CHECK(phi[r] < 90.0);
-        CHECK(e[r] == rel_approx(el[r]).epsilon(0.05)); // peak and least squares agree
+        CHECK(e[r] == rel_approx(el[r]).epsilon(0.05));     // peak and least squares agree
         CHECK(loop[r] == rel_approx(diss[r]).epsilon(0.1)); // a steady cyclic state
         // In the linear range (quick.toml's amplitudes; at 50 kPa the second harmonic was
         // 5.5 % at -30 degC, 10 Hz, and the peak lag 4.0 deg ahead of the fitted phase).
@@ -304,6 +348,39 @@ TEST_CASE("quick oil-sand study: trends and consistency of the measured moduli" 
         // 0.6 % but for -20 degC, 3 Hz, 4.0 %).
         CHECK(phi[r] == rel_approx(phil[r]).epsilon(0.05));
         CHECK(loop[r] == rel_approx(diss[r]).epsilon(0.05)); // loop work = contact dissipation
+    }
+    // The contacts' moduli, law by law (Love-Weber stresses), add up to the platen's: two
+    // measurements of one response (seen: within 1.5 %). Where the bitumen carries load it
+    // carries a third of the storage modulus (seen: 33-39 %); at 10 degC the skeleton of grains
+    // (and the walls) carries it all, the bitumen 0.05-0.17 %.
+    const CsvTable by_law =
+        CsvTable::read(std::string(std::getenv("VISCODEM_QUICK_OUT")) + "/moduli_by_contact.csv");
+    REQUIRE(by_law.rows() == rows);
+    const auto column = [&](std::size_t rule_index, const char* part) {
+        return by_law.values(std::string(rule::keys[rule_index]) + "_" + part + "_modulus_Pa");
+    };
+    std::vector<std::complex<double>> sum(rows), bitumen(rows);
+    for (std::size_t k = 0; k < rule::count; ++k) {
+        const auto storage = column(k, "storage"), loss = column(k, "loss");
+        const bool in_bitumen =
+            k == rule::bitumen_bitumen || k == rule::bitumen_quartz || k == rule::bitumen_water;
+        for (std::size_t r = 0; r < rows; ++r) {
+            const std::complex<double> part{storage[r], loss[r]};
+            sum[r] += part;
+            if (in_bitumen) bitumen[r] += part;
+        }
+    }
+    const auto by_law_T = by_law.values("temperature_C");
+    for (std::size_t r = 0; r < rows; ++r) {
+        CAPTURE(T[r]);
+        CAPTURE(f[r]);
+        REQUIRE(by_law_T[r] == T[r]);
+        const auto platen = std::polar(el[r], phil[r] * std::numbers::pi / 180.0);
+        CHECK(std::abs(sum[r] - platen) < 0.05 * std::abs(platen));
+        if (T[r] > 0.0)
+            CHECK(bitumen[r].real() < 0.01 * sum[r].real());
+        else
+            CHECK(bitumen[r].real() > 0.2 * sum[r].real());
     }
 }
 

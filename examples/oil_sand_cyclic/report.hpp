@@ -1,6 +1,7 @@
 #pragma once
 // The flagship's config and outputs: what the study is, and how its results are written.
 #include <cmath>
+#include <complex>
 #include <cstddef>
 #include <cstdint>
 #include <exception>
@@ -8,6 +9,7 @@
 #include <fstream>
 #include <map>
 #include <mutex>
+#include <numbers>
 #include <sstream>
 #include <string>
 #include <utility>
@@ -324,6 +326,23 @@ inline void write_summary(const std::string& dir, const std::vector<CaseRow>& ro
                     double(c.steps),
                     c.wall_seconds});
     }
+    std::vector<std::string> law_columns{"temperature_C", "frequency_Hz"};
+    for (const char* key : oilsand::rule::keys) {
+        law_columns.push_back(std::string(key) + "_storage_modulus_Pa");
+        law_columns.push_back(std::string(key) + "_loss_modulus_Pa");
+    }
+    CsvWriter by_law(dir + "moduli_by_contact.csv", law_columns);
+    by_law.comment("E' and E'' of each contact law: its Love-Weber vertical stress fitted over "
+                   "the measured cycles against the platen strain; they add up to the "
+                   "contacts' complex modulus");
+    for (const CaseRow& r : rows) {
+        std::vector<double> row{r.temperature, r.result.frequency};
+        for (const auto& e : r.result.modulus_by_rule) {
+            row.push_back(e.real());
+            row.push_back(e.imag());
+        }
+        by_law.row(row);
+    }
     CsvWriter cycles(dir + "cycles.csv",
                      {"temperature_C", "frequency_Hz", "cycle", "dynamic_modulus_Pa",
                       "dynamic_modulus_raw_Pa", "phase_angle_deg", "dynamic_modulus_lsq_Pa",
@@ -582,6 +601,39 @@ inline void write_report(const std::string& path, const Study& study,
          "(a harmonic n of relative amplitude e moves the peak lag by up to n e rad); the "
          "amplitude sigma_0 is in the linear range when they are small and |E*| does not change "
          "with it.\n";
+    o << "\n## Which contacts carry the cyclic load\n\n"
+         "Each contact law's Love-Weber vertical stress, fitted over the measured cycles against "
+         "the platen strain as the platen stress is, gives its part of the complex modulus, "
+         "E' + i E'' (moduli_by_contact.csv, per law). Shares of the sum over the laws: grain "
+         "contacts (quartz pebbles, dry or wet: linear), bitumen (Burgers, with quartz or wet "
+         "quartz) and the walls (linear; the boundary pebbles' half branches). The sum against "
+         "the platen's fit checks the split. A share of E'' is the lag of the stress a law "
+         "carries, not its dissipation: an elastic contact in series with bitumen carries the "
+         "bitumen's phase.\n\n"
+         "| T [degC] | f [Hz] | E' grains, bitumen, walls [%] | E'' grains, bitumen, walls [%] "
+         "| phi of the sum [deg] | abs(sum) / abs(E*) lsq |\n"
+         "|---|---|---|---|---|---|\n";
+    for (const CaseRow& r : rows) {
+        namespace rule = oilsand::rule;
+        const auto& law = r.result.modulus_by_rule;
+        const std::complex<double> grains =
+            law[rule::quartz_quartz] + law[rule::water_water] + law[rule::water_quartz];
+        const std::complex<double> bitumen =
+            law[rule::bitumen_bitumen] + law[rule::bitumen_quartz] + law[rule::bitumen_water];
+        const std::complex<double> walls = law[rule::wall], sum = grains + bitumen + walls;
+        const auto shares = [&](double (*part)(const std::complex<double>&)) {
+            std::ostringstream t;
+            t.precision(3);
+            t << 100.0 * part(grains) / part(sum) << ", " << 100.0 * part(bitumen) / part(sum)
+              << ", " << 100.0 * part(walls) / part(sum);
+            return t.str();
+        };
+        o << "| " << r.temperature << " | " << r.result.frequency << " | "
+          << shares([](const std::complex<double>& z) { return z.real(); }) << " | "
+          << shares([](const std::complex<double>& z) { return z.imag(); }) << " | "
+          << std::arg(sum) * 180.0 / std::numbers::pi << " | "
+          << std::abs(sum) / r.result.summary.lsq.modulus << " |\n";
+    }
     o << "\nFigures: strain_response.png, modulus_phase.png, hysteresis.png (plot.py).\n";
 }
 

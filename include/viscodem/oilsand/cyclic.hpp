@@ -21,8 +21,10 @@
 // dissipation of all contact laws (no body damping in this stage); both are reported per case,
 // and per cycle the loop work (integral of sigma d epsilon) against the dissipation per volume.
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
+#include <complex>
 #include <cstddef>
 #include <limits>
 #include <numbers>
@@ -100,10 +102,15 @@ struct CyclicCase {
     dynamic::Summary summary;                 ///< |E*|, phi per cycle and over cycles skip..N-1
     std::vector<double> time, stress, strain; ///< the sampled history
     std::vector<double> dissipated_per_cycle; ///< contact dissipation / volume [J/m^3]
-    double volume = 0.0;                      ///< W H0 t [m^3]
-    double mass_scaling = 1.0;                ///< scaled total mass / true total mass
-    double mass_scaling_max = 1.0;            ///< largest factor of one body
-    double platen_mass = 0.0;                 ///< [kg]
+    /// The complex modulus split by contact law, E' + i E'' [Pa]: each law's Love-Weber
+    /// vertical stress (measure/stress.hpp), fitted over the measured cycles as the platen
+    /// stress is, over the platen strain's fundamental. They add up to the contacts' modulus
+    /// (the platen's, less inertia): which phases store the cyclic load and which dissipate it.
+    std::array<std::complex<double>, rule::count> modulus_by_rule{};
+    double volume = 0.0;           ///< W H0 t [m^3]
+    double mass_scaling = 1.0;     ///< scaled total mass / true total mass
+    double mass_scaling_max = 1.0; ///< largest factor of one body
+    double platen_mass = 0.0;      ///< [kg]
     double time_step = 0.0, dt_over_dt_crit = 0.0;
     double natural_period = 0.0; ///< T_n with the scaled masses [s]
     double load_period_over_natural = 0.0;
@@ -293,6 +300,10 @@ inline CyclicCase run_cyclic_case(const SampleData& prepared, const LawParameter
     const std::size_t samples = o.cycles * o.samples_per_cycle + 1;
     const double force_amplitude = o.amplitude * width * thickness;
     std::vector<double> dissipation_at_sample;
+    // Each law's vertical stress at the sample instants (not interval means: a pass over the
+    // contacts per step would cost as much as the step), stamped at those instants.
+    std::vector<double> rule_stress_time;
+    std::array<std::vector<double>, rule::count> rule_stress;
     // Each sample is the mean over the steps since the previous one (a data logger's
     // anti-alias filter): contact-scale ringing, far above the load frequency, averages out.
     double stress_sum = sim.assembly().walls[walls.top].normal_stress(thickness);
@@ -323,6 +334,10 @@ inline CyclicCase run_cyclic_case(const SampleData& prepared, const LawParameter
         out.stress.push_back(s);
         out.strain.push_back(e);
         dissipation_at_sample.push_back(sim.energy_ledger().contact_dissipation - d_start);
+        rule_stress_time.push_back(sim.time() - t0);
+        const auto by_rule =
+            contact_stress_by_rule(sim, box_geometry(sim.assembly().walls, walls).area());
+        for (std::size_t r = 0; r < rule::count; ++r) rule_stress[r].push_back(by_rule[r].yy);
         if (history) history->row({t, s, e});
     };
     record();
@@ -364,6 +379,17 @@ inline CyclicCase run_cyclic_case(const SampleData& prepared, const LawParameter
                                     .start_time = 0.0,
                                     .skip = o.skip_cycles,
                                     .peak_half_window = o.peak_half_window});
+    const dynamic::Options whole{.frequency = o.frequency, .start_time = 0.0};
+    const double t_begin = double(o.skip_cycles) * period, t_end = double(o.cycles) * period;
+    const auto phasor = [](const dynamic::SinusoidFit& y) {
+        return std::complex<double>(y.cos_coef, -y.sin_coef); // y = Re(Y exp(i w t))
+    };
+    const std::complex<double> strain = phasor(out.summary.lsq.strain);
+    for (std::size_t r = 0; r < rule::count; ++r) {
+        const auto fit = dynamic::fit_harmonic(rule_stress_time, rule_stress[r], rule_stress[r],
+                                               whole, t_begin, t_end);
+        out.modulus_by_rule[r] = phasor(fit.stress) / strain;
+    }
     out.wall_seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - clock0).count();
     return out;

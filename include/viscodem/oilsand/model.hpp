@@ -59,6 +59,10 @@ inline constexpr std::array<const char*, count> names{"quartz-quartz linear",
                                                       "bitumen-quartz burgers",
                                                       "bitumen-water burgers+bridge",
                                                       "wall linear"};
+/// The same as identifiers (CSV column prefixes).
+inline constexpr std::array<const char*, count> keys{
+    "quartz_quartz",  "water_water",   "water_quartz", "bitumen_bitumen",
+    "bitumen_quartz", "bitumen_water", "wall"};
 /// The rules that hold a water bridge.
 inline constexpr std::array<std::size_t, 3> wet{water_water, water_quartz, bitumen_water};
 } // namespace rule
