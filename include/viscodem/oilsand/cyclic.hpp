@@ -105,7 +105,8 @@ struct CyclicCase {
     /// The complex modulus split by contact law, E' + i E'' [Pa]: each law's Love-Weber
     /// vertical stress (measure/stress.hpp), fitted over the measured cycles as the platen
     /// stress is, over the platen strain's fundamental. They add up to the contacts' modulus
-    /// (the platen's, less inertia): which phases store the cyclic load and which dissipate it.
+    /// (the platen's, less inertia): which phases carry the cyclic load, and at what phase (an
+    /// elastic contact in series with bitumen carries the bitumen's).
     std::array<std::complex<double>, rule::count> modulus_by_rule{};
     double volume = 0.0;           ///< W H0 t [m^3]
     double mass_scaling = 1.0;     ///< scaled total mass / true total mass
@@ -419,12 +420,6 @@ inline double peak_phase_shift_bound_deg(const dynamic::Summary& s) {
     return peak_phase_shift_bound_deg(strain_fit_residual(s));
 }
 
-/// What a case must meet for its |E*| and phi to be a quasi-static, linear material response.
-/// Inertia and energy: the quick test's limits; the strain fit residual: above the largest of a
-/// default-run case whose peak and fitted phases agree (0.17); the strain's second harmonic:
-/// in an amplitude sweep of the quick sample at -30 degC, 10 Hz (docs/oil-sand.md, "The load
-/// amplitude") |E*| stayed within the scatter of the smallest amplitudes up to 2.7 % and was
-/// about 8 % above them at 5.5 %.
 /// Loop work against contact dissipation per measured cycle: |W - D| / D of their means over
 /// the cycles after skip (infinite without dissipation). They differ by the energy the sample
 /// stores or releases per cycle: 0 in a steady cyclic state, large while grains rearrange and
@@ -439,6 +434,12 @@ inline double loop_dissipation_mismatch(const CyclicCase& c) {
     return std::fabs(c.summary.work.mean - mean) / mean;
 }
 
+/// What a case must meet for its |E*| and phi to be a quasi-static, linear material response.
+/// Inertia and energy: the quick test's limits; the strain fit residual: above the largest of a
+/// default-run case whose peak and fitted phases agree (0.17); the strain's second harmonic:
+/// in an amplitude sweep of the quick sample at -30 degC, 10 Hz (docs/oil-sand.md, "The load
+/// amplitude") |E*| stayed within the scatter of the smallest amplitudes up to 2.7 % and was
+/// about 8 % above them at 5.5 %.
 struct CaseCheckLimits {
     double inertia_ratio = 0.05;
     double energy_balance_error = 0.02;
