@@ -363,7 +363,7 @@ TEST_CASE("quick oil-sand study: trends and consistency of the measured moduli" 
     for (std::size_t k = 0; k < rule::count; ++k) {
         const auto storage = column(k, "storage"), loss = column(k, "loss");
         const bool in_bitumen =
-            k == rule::bitumen_bitumen || k == rule::bitumen_quartz || k == rule::bitumen_water;
+            std::find(rule::binder.begin(), rule::binder.end(), k) != rule::binder.end();
         for (std::size_t r = 0; r < rows; ++r) {
             const std::complex<double> part{storage[r], loss[r]};
             sum[r] += part;

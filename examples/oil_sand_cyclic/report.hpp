@@ -237,12 +237,6 @@ struct CaseRow {
     oilsand::CyclicCase result;
 };
 
-inline double mean_after(const std::vector<double>& v, std::size_t skip) {
-    double s = 0.0;
-    for (std::size_t k = skip; k < v.size(); ++k) s += v[k];
-    return v.size() > skip ? s / double(v.size() - skip) : 0.0;
-}
-
 using oilsand::failed_checks;
 using oilsand::strain_fit_residual;
 
@@ -352,7 +346,7 @@ inline void write_summary(const std::string& dir, const std::vector<CaseRow>& ro
         const auto& s = r.result.summary;
         summary.row({r.temperature, r.result.frequency, s.peak_modulus_detrended.mean,
                      s.peak_phase_deg.mean, s.lsq.modulus, s.lsq.phase_deg, s.work.mean,
-                     mean_after(r.result.dissipated_per_cycle, s.skip), double(s.cycles.size())});
+                     oilsand::mean_dissipated_per_cycle(r.result), double(s.cycles.size())});
         for (const auto& c : s.cycles)
             cycles.row({r.temperature, r.result.frequency, double(c.index),
                         c.peak.modulus_detrended, c.peak.modulus, c.peak.phase_deg, c.lsq.modulus,
@@ -586,7 +580,7 @@ inline void write_report(const std::string& path, const Study& study,
         o << "| " << r.temperature << " | " << r.result.frequency << " | "
           << s.peak_modulus_detrended.mean << " | " << s.peak_phase_deg.mean << " | "
           << s.lsq.modulus << " | " << s.lsq.phase_deg << " | " << s.work.mean << " | "
-          << mean_after(r.result.dissipated_per_cycle, s.skip) << " | " << s.strain_increment.mean
+          << oilsand::mean_dissipated_per_cycle(r.result) << " | " << s.strain_increment.mean
           << " | " << (s.cycles.empty() ? 0.0 : s.cycles.front().strain_increment) << " | "
           << s.lsq.strain.amplitude() << " | " << 100.0 * s.strain_distortion.second << ", "
           << 100.0 * s.strain_distortion.third << " | " << strain_fit_residual(s) << " | "
@@ -616,10 +610,9 @@ inline void write_report(const std::string& path, const Study& study,
     for (const CaseRow& r : rows) {
         namespace rule = oilsand::rule;
         const auto& law = r.result.modulus_by_rule;
-        const std::complex<double> grains =
-            law[rule::quartz_quartz] + law[rule::water_water] + law[rule::water_quartz];
-        const std::complex<double> bitumen =
-            law[rule::bitumen_bitumen] + law[rule::bitumen_quartz] + law[rule::bitumen_water];
+        std::complex<double> grains{}, bitumen{};
+        for (std::size_t k : rule::grains) grains += law[k];
+        for (std::size_t k : rule::binder) bitumen += law[k];
         const std::complex<double> walls = law[rule::wall], sum = grains + bitumen + walls;
         const auto shares = [&](double (*part)(const std::complex<double>&)) {
             std::ostringstream t;

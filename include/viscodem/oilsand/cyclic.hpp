@@ -420,18 +420,25 @@ inline double peak_phase_shift_bound_deg(const dynamic::Summary& s) {
     return peak_phase_shift_bound_deg(strain_fit_residual(s));
 }
 
+/// Contact dissipation per unit volume and cycle, mean over the cycles after skip [J/m^3] (0
+/// when there are none).
+inline double mean_dissipated_per_cycle(const CyclicCase& c) {
+    const auto& d = c.dissipated_per_cycle;
+    const std::size_t skip = c.summary.skip;
+    if (d.size() <= skip) return 0.0;
+    double sum = 0.0;
+    for (std::size_t k = skip; k < d.size(); ++k) sum += d[k];
+    return sum / double(d.size() - skip);
+}
+
 /// Loop work against contact dissipation per measured cycle: |W - D| / D of their means over
 /// the cycles after skip (infinite without dissipation). They differ by the energy the sample
 /// stores or releases per cycle: 0 in a steady cyclic state, large while grains rearrange and
 /// give up energy stored in consolidation.
 inline double loop_dissipation_mismatch(const CyclicCase& c) {
-    const auto& d = c.dissipated_per_cycle;
-    const std::size_t skip = c.summary.skip;
-    if (d.size() <= skip) return std::numeric_limits<double>::infinity();
-    double mean = 0.0;
-    for (std::size_t k = skip; k < d.size(); ++k) mean += d[k] / double(d.size() - skip);
-    if (!(mean > 0.0)) return std::numeric_limits<double>::infinity();
-    return std::fabs(c.summary.work.mean - mean) / mean;
+    const double d = mean_dissipated_per_cycle(c);
+    if (!(d > 0.0)) return std::numeric_limits<double>::infinity();
+    return std::fabs(c.summary.work.mean - d) / d;
 }
 
 /// What a case must meet for its |E*| and phi to be a quasi-static, linear material response.

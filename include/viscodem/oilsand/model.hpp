@@ -63,6 +63,10 @@ inline constexpr std::array<const char*, count> names{"quartz-quartz linear",
 inline constexpr std::array<const char*, count> keys{
     "quartz_quartz",  "water_water",   "water_quartz", "bitumen_bitumen",
     "bitumen_quartz", "bitumen_water", "wall"};
+/// The rules between grains (quartz pebbles, dry or wet: linear) and those of the bitumen
+/// (Burgers, with bitumen, quartz or wet quartz): the skeleton and the binder.
+inline constexpr std::array<std::size_t, 3> grains{quartz_quartz, water_water, water_quartz};
+inline constexpr std::array<std::size_t, 3> binder{bitumen_bitumen, bitumen_quartz, bitumen_water};
 /// The rules that hold a water bridge.
 inline constexpr std::array<std::size_t, 3> wet{water_water, water_quartz, bitumen_water};
 } // namespace rule
