@@ -103,6 +103,27 @@ InclineOutcome incline(double theta_deg, double mu, bool can_roll) {
 }
 } // namespace
 
+TEST_CASE("a wall pressed into a held disc does the work its spring stores, to round-off") {
+    // The wall moves by dx = v dt per step from touching: after N steps the spring holds
+    // k (N dx)^2 / 2, and the trapezoid of each step's forces sums to exactly that. The force
+    // after the move alone would book k dx^2 / 2 more per step (1 / N too much: 1 % here).
+    const double r = 1e-3, k = 1e7, v = 1e-3, dt = 1e-6;
+    const int n = 100;
+    Assembly a;
+    a.thickness = 1e-3;
+    a.add_disc({.center = {0.0, r}, .radius = r, .density = 2650.0});
+    a.make_kinematic(0);
+    a.add_wall({.a = {-1.0, 0.0}, .b = {1.0, 0.0}, .velocity = {0.0, v}});
+    Simulation<Linear> sim(a, {Linear::Params{.normal_stiffness = k}},
+                           {.time_step = dt, .log = nullptr});
+    for (int s = 0; s < n; ++s) sim.step();
+    const double overlap = double(n) * v * dt, stored = 0.5 * k * overlap * overlap;
+    CHECK(sim.assembly().walls[0].force.y == rel_approx(-k * overlap).epsilon(1e-9));
+    CHECK(sim.stored_energy() == rel_approx(stored).epsilon(1e-9));
+    CHECK(sim.assembly().walls[0].work == rel_approx(stored).epsilon(1e-9));
+    CHECK(sim.energy_ledger().wall_work == rel_approx(stored).epsilon(1e-9));
+}
+
 TEST_CASE("incline: a block sticks below tan(theta) = mu and slides at g (sin - mu cos) above") {
     const double g = 9.81;
     SUBCASE("sticks") {

@@ -296,15 +296,18 @@ public:
                 dissipated += evaluate_pairs<R, false, false>(commit, dt);
         });
         if (gathered) gather();
+        // A new or restored model: its walls' forces are those of its last committed step.
+        if (wall_force_committed_.size() != a_.walls.size()) {
+            wall_force_committed_.clear();
+            for (const Wall& w : a_.walls) wall_force_committed_.push_back(w.force);
+        }
         for (auto& w : a_.walls) {
             w.force = {};
             w.contact_stiffness = 0.0;
             w.contact_count = 0;
         }
-        double wall_power = 0.0;
-        for_each_rule([&](auto r) {
-            dissipated += evaluate_walls<decltype(r)::value>(commit, dt, wall_power);
-        });
+        for_each_rule(
+            [&](auto r) { dissipated += evaluate_walls<decltype(r)::value>(commit, dt); });
         const Vec2 g = settings_.gravity;
         if (g != Vec2{})
             for (std::size_t b = 0; b < a_.body_count(); ++b)
@@ -313,8 +316,18 @@ public:
         if (commit) {
             ledger_.contact_dissipation += dissipated;
             ledger_.damping_dissipation += damped;
-            ledger_.wall_work += wall_power * dt;
-            for (auto& w : a_.walls) w.work -= dot(w.force, w.velocity) * dt;
+            // Each wall moved by v dt (Simulation::step) from where it met the last committed
+            // force to where it meets this one: the trapezoid of the two is its work, exact on a
+            // linear spring. The new force alone overstates the work by k dx^2 / 2 per step,
+            // always in the same direction: the energy balance drifted by O(dt) over a run.
+            for (std::size_t k = 0; k < a_.walls.size(); ++k) {
+                Wall& w = a_.walls[k];
+                const double work =
+                    -dot(0.5 * (wall_force_committed_[k] + w.force), w.velocity) * dt;
+                w.work += work;
+                ledger_.wall_work += work;
+                wall_force_committed_[k] = w.force;
+            }
         }
     }
 
@@ -458,6 +471,7 @@ public:
         time_ = c.time;
         step_ = c.step;
         ledger_ = c.ledger;
+        wall_force_committed_.clear(); // taken from the restored walls at the next evaluation
         reference_ = c.reference;
         wall_reference_ = c.wall_reference;
         pair_force_.resize(c.pair_forces.size());
@@ -1086,7 +1100,7 @@ private:
     }
 
     template <std::size_t R>
-    double evaluate_walls(bool commit, double dt, double& wall_power) {
+    double evaluate_walls(bool commit, double dt) {
         using Law = law_t<R>;
         using State = typename Law::State;
         auto& L = std::get<R>(lists_);
@@ -1143,7 +1157,6 @@ private:
             w.force -= f;
             w.contact_stiffness += Law::stiffness(P);
             ++w.contact_count;
-            wall_power += dot(f, w.velocity);
             e += res.dissipated;
             ++active;
         }
@@ -1501,6 +1514,7 @@ private:
     std::vector<double> pair_torque_i_, pair_torque_j_; ///< per pair slot, filled when gathering
     std::vector<std::vector<std::uint32_t>> foreign_; ///< per thread: pairs whose j it does not own
     std::vector<ContactForce> wall_forces_;
+    std::vector<Vec2> wall_force_committed_; ///< each wall's force at the last commit (its work)
     std::vector<std::uint32_t> gather_start_, gather_entry_;
     std::vector<PebblePair> pairs_;
     std::vector<PebbleWallPair> wall_pairs_;
