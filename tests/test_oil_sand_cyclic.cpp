@@ -47,7 +47,7 @@ LawParameters lattice_laws() {
 }
 
 // Discs touching along rows and columns (a hair of overlap so every bond forms), walls on the
-// outer discs.
+// outer discs with the same hair (so that the platen touches the sample it is to load).
 SampleData lattice_sample(const LawParameters& laws) {
     Assembly a;
     const double pitch = 2.0 * radius * (1.0 - 1e-9);
@@ -57,8 +57,10 @@ SampleData lattice_sample(const LawParameters& laws) {
                         .radius = radius,
                         .density = 1010.0,
                         .phase = phase::bitumen});
-    const Vec2 upper{2.0 * radius + (nx - 1) * pitch, 2.0 * radius + (ny - 1) * pitch};
-    a.add_box_walls({0.0, 0.0}, upper);
+    const double hair = 2e-9 * radius;
+    const Vec2 upper{2.0 * radius + (nx - 1) * pitch - hair,
+                     2.0 * radius + (ny - 1) * pitch - hair};
+    a.add_box_walls({hair, hair}, upper);
     Simulation<OilSandLaws> s(a, laws, {.time_step = 1e-9, .log = nullptr});
     s.compute_forces(false, 0.0);
     return capture(s);

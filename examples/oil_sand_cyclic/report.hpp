@@ -275,6 +275,7 @@ inline void write_summary(const std::string& dir, const std::vector<CaseRow>& ro
                                           "time_step_s",
                                           "dt_over_dt_crit",
                                           "load_period_over_natural_period",
+                                          "axial_stiffness_N_per_m",
                                           "inertia_ratio",
                                           "platen_work_J",
                                           "stored_plus_dissipated_J",
@@ -302,6 +303,7 @@ inline void write_summary(const std::string& dir, const std::vector<CaseRow>& ro
                     c.time_step,
                     c.dt_over_dt_crit,
                     c.load_period_over_natural,
+                    c.axial_stiffness,
                     c.inertia_ratio,
                     c.platen_work,
                     c.stored_change + c.dissipated,
@@ -543,25 +545,26 @@ inline void write_report(const std::string& path, const Study& study,
     o << "\n## Cases: quasi-static check, time step, energy\n\n"
       << "Mass scaling is chosen per case so that the load period is "
       << study.cyclic.quasi_static_ratio
-      << " x the sample's lowest natural period (quarter-wave estimate with the Voigt stiffness); "
+      << " x the sample's lowest natural period, estimated as the quarter-wave period "
+         "4 sqrt(M' / K) of a column with K the contact network's axial stiffness against the "
+         "platen at the load frequency (a static solve); "
          "the inertia ratio is the largest net body force sum m a over the force amplitude. "
          "Bodies whose critical step falls below dt / safety when contacts form during the test "
          "are made heavier at the neighbour rebuild (momentum kept, the kinetic energy removed "
          "booked in the energy balance): the rescalings and the mass scaling at the end are "
          "listed.\n\n"
-      << "| T [degC] | f [Hz] | mass scaling | platen mass [kg] | dt [s] | dt/dt_crit | T_load/T_n "
-         "| "
-         "inertia ratio | platen work [J] | stored + dissipated [J] | energy error | mass "
-         "rescalings | mass scaling at end | steps | wall [s] | checks |\n"
-         "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+      << "| T [degC] | f [Hz] | mass scaling | platen mass [kg] | dt [s] | dt/dt_crit | K [N/m] "
+         "| T_load/T_n | inertia ratio | platen work [J] | stored + dissipated [J] | energy error "
+         "| mass rescalings | mass scaling at end | steps | wall [s] | checks |\n"
+         "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     for (const CaseRow& r : rows) {
         const auto& c = r.result;
         o << "| " << r.temperature << " | " << c.frequency << " | " << c.mass_scaling << " | "
           << c.platen_mass << " | " << c.time_step << " | " << c.dt_over_dt_crit << " | "
-          << c.load_period_over_natural << " | " << c.inertia_ratio << " | " << c.platen_work
-          << " | " << c.stored_change + c.dissipated << " | " << c.energy_balance_error << " | "
-          << c.mass_rescalings << " | " << c.mass_scaling_final << " | " << c.steps << " | "
-          << c.wall_seconds << " | " << checks_text(c) << " |\n";
+          << c.axial_stiffness << " | " << c.load_period_over_natural << " | " << c.inertia_ratio
+          << " | " << c.platen_work << " | " << c.stored_change + c.dissipated << " | "
+          << c.energy_balance_error << " | " << c.mass_rescalings << " | " << c.mass_scaling_final
+          << " | " << c.steps << " | " << c.wall_seconds << " | " << checks_text(c) << " |\n";
     }
     o << "\nChecks: inertia ratio < 0.05 (quasi-static), energy error < 0.02, strain fit "
          "residual < 0.2 (a steady sinusoidal response), strain second harmonic < 3 % of the "

@@ -6,9 +6,10 @@
 //
 // Quasi-static by construction. The masses are scaled up (density scaling, per body as in PFC)
 // as far as the load allows: the sample's lowest natural period, estimated as the quarter-wave
-// period of a column, T_n = 4 sqrt(M' / K_V) (M' the scaled sample mass, K_V the Voigt axial
-// stiffness sum k (l_y n_y)^2 / H^2 over the internal contacts, with the instantaneous stiffness
-// of every law: an upper bound of the stiffness, so a lower bound of T_n), must stay
+// period of a column, T_n = 4 sqrt(M' / K) (M' the scaled sample mass, K the static axial
+// stiffness of its contact network against the platen, measure/network_stiffness.hpp, with
+// each law's springs at the load frequency: Burgers |K*(omega)|, linear k_n and k_t, no
+// sliding and no bridges, so an upper bound of the stiffness and a lower bound of T_n), must stay
 // quasi_static_ratio times below the load
 // period. Each body whose own critical step is short is scaled to a common step; the largest
 // common step that keeps T_n in bounds is the time step. Reported
@@ -30,13 +31,16 @@
 #include <numbers>
 #include <optional>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "viscodem/boundary/platen.hpp"
+#include "viscodem/contact/burgers_closed_form.hpp"
 #include "viscodem/io/csv.hpp"
 #include "viscodem/io/sample_file.hpp"
 #include "viscodem/io/vtk.hpp"
 #include "viscodem/measure/dynamic.hpp"
+#include "viscodem/measure/network_stiffness.hpp"
 #include "viscodem/measure/stress.hpp"
 #include "viscodem/oilsand/consolidate.hpp"
 #include "viscodem/oilsand/model.hpp"
@@ -113,7 +117,8 @@ struct CyclicCase {
     double mass_scaling_max = 1.0; ///< largest factor of one body
     double platen_mass = 0.0;      ///< [kg]
     double time_step = 0.0, dt_over_dt_crit = 0.0;
-    double natural_period = 0.0; ///< T_n with the scaled masses [s]
+    double axial_stiffness = 0.0; ///< K of the contact network against the platen [N/m]
+    double natural_period = 0.0;  ///< T_n = 4 sqrt(M' / K) with the scaled masses [s]
     double load_period_over_natural = 0.0;
     double inertia_ratio = 0.0;        ///< max |sum m a| / (sigma_0 W t), measured cycles
     double platen_work = 0.0;          ///< [J]
@@ -128,20 +133,43 @@ struct CyclicCase {
 };
 
 namespace internal {
-/// Voigt axial stiffness of the sample's internal contacts [N/m] and its mass [kg].
+/// The springs each law puts into the network solve at angular frequency omega [rad/s]: Burgers
+/// elements their dynamic stiffness |K*(omega)| (the instantaneous Maxwell spring overstates a
+/// cold bitumen contact at the load), linear laws k_n and k_t (sticking), a water bridge none
+/// (its force follows the gap slowly: a small stiffness beside the contact springs).
+template <class Law>
+ContactSprings law_springs(const typename Law::Params& p, double omega) {
+    if constexpr (std::is_same_v<Law, Linear>) {
+        return {p.normal_stiffness, p.tangential_stiffness};
+    } else if constexpr (std::is_same_v<Law, Burgers>) {
+        return {burgers::dynamic_modulus(p.normal, omega),
+                burgers::dynamic_modulus(p.shear, omega)};
+    } else if constexpr (std::is_same_v<Law, Capillary<>>) {
+        return {};
+    } else {
+        const ContactSprings a = law_springs<typename Law::first_law>(p.first, omega);
+        const ContactSprings b = law_springs<typename Law::second_law>(p.second, omega);
+        return {a.normal + b.normal, a.tangential + b.tangential};
+    }
+}
+
+/// Axial stiffness of the sample's contact network against the top wall at the load's angular
+/// frequency [N/m]: contacts in touch, and Burgers bonds that hold across a gap.
 template <class Sim>
-std::pair<double, double> axial_stiffness_and_mass(const Sim& sim, const LawParameters& laws,
-                                                   double height) {
-    const auto k = rule_stiffness(laws);
-    double kv = 0.0;
-    sim.for_each_contact([&](const ContactView& c) {
-        if (c.is_wall || c.overlap < 0.0) return;
-        const double ly = c.branch.y * c.normal.y;
-        kv += k[c.rule] * ly * ly;
+double axial_network_stiffness(const Sim& sim, const LawParameters& laws, double omega,
+                               const BoxWalls& walls) {
+    std::array<ContactSprings, rule::count> k{};
+    for_each_rule_index([&](auto r) {
+        constexpr std::size_t R = decltype(r)::value;
+        using Law = typename std::tuple_element_t<R, OilSandLaws::rules>::law;
+        k[R] = law_springs<Law>(std::get<R>(laws), omega);
     });
-    double mass = 0.0;
-    for (double m : sim.assembly().body_mass) mass += m;
-    return {kv / (height * height), mass};
+    return wall_network_stiffness(sim, walls.top, [&](const ContactView& c) {
+        const bool bonded =
+            std::find(rule::binder.begin(), rule::binder.end(), c.rule) != rule::binder.end() &&
+            (c.force_on_i.x != 0.0 || c.force_on_i.y != 0.0);
+        return c.overlap >= 0.0 || bonded ? k[c.rule] : ContactSprings{};
+    });
 }
 
 inline void scale_masses(Assembly& a, const std::vector<double>& factor) {
@@ -169,14 +197,14 @@ inline CyclicCase run_cyclic_case(const SampleData& prepared, const LawParameter
 
     // Density scaling per body (PFC): every body whose own critical step is short gets the mass
     // that brings it to a common step dt / safety, and dt is the largest for which the scaled
-    // sample's lowest natural period 4 sqrt(M' / K_V) is still quasi_static_ratio x below the
+    // sample's lowest natural period 4 sqrt(M' / K) is still quasi_static_ratio x below the
     // load period, i.e. M' = multiplier x K_V (T / (4 ratio))^2.
     // A tiny step: the probe only measures (the prepared step is for the true masses).
     Settings probe_settings = prepared.settings;
     probe_settings.time_step = 1e-300;
     probe_settings.log = nullptr;
     std::vector<double> dt_body;
-    double kv = 0.0, mass = 0.0;
+    double stiffness = 0.0;
     {
         Simulation<OilSandLaws> probe(prepared.assembly, laws, probe_settings);
         // The test simulation is built (and checked against dt_crit) on neighbour lists found
@@ -185,13 +213,18 @@ inline CyclicCase run_cyclic_case(const SampleData& prepared, const LawParameter
         // the shorter of the two.
         dt_body = probe.body_critical_time_steps();
         restore(probe, prepared);
-        std::tie(kv, mass) = internal::axial_stiffness_and_mass(probe, laws, box0.height());
-        require(kv > 0.0, "cyclic test: the sample has no internal contacts to carry the load");
+        stiffness = internal::axial_network_stiffness(probe, laws,
+                                                      2.0 * std::numbers::pi * o.frequency, walls);
+        require(stiffness > 0.0,
+                "cyclic test: the sample's contacts carry no load from the top platen (it touches "
+                "nothing, or nothing joins it to the bottom wall): consolidate the sample first");
         const std::vector<double> restored = probe.body_critical_time_steps();
         for (std::size_t b = 0; b < dt_body.size(); ++b)
             dt_body[b] = std::min(dt_body[b], restored[b]);
     }
     const std::vector<double>& m0 = prepared.assembly.body_mass;
+    double mass = 0.0;
+    for (double m : m0) mass += m;
     const auto scaled_mass = [&](double dt) {
         double total = 0.0;
         for (std::size_t b = 0; b < m0.size(); ++b) {
@@ -202,7 +235,8 @@ inline CyclicCase run_cyclic_case(const SampleData& prepared, const LawParameter
     };
     double dt_lo = o.safety_factor * *std::min_element(dt_body.begin(), dt_body.end());
     const double multiplier = o.mass_scaling > 0.0 ? o.mass_scaling : 1.0;
-    const double target = multiplier * kv * std::pow(period / (4.0 * o.quasi_static_ratio), 2);
+    const double target =
+        multiplier * stiffness * std::pow(period / (4.0 * o.quasi_static_ratio), 2);
     double dt = dt_lo;
     if (scaled_mass(dt_lo) < target) {
         double dt_hi = dt_lo;
@@ -220,7 +254,8 @@ inline CyclicCase run_cyclic_case(const SampleData& prepared, const LawParameter
         out.mass_scaling_max = std::max(out.mass_scaling_max, factor[b]);
     }
     out.mass_scaling = scaled_mass(dt) / mass;
-    out.natural_period = 4.0 * std::sqrt(scaled_mass(dt) / kv);
+    out.axial_stiffness = stiffness;
+    out.natural_period = 4.0 * std::sqrt(scaled_mass(dt) / stiffness);
     out.load_period_over_natural = period / out.natural_period;
     Assembly scaled = prepared.assembly;
     internal::scale_masses(scaled, factor);
@@ -328,9 +363,12 @@ inline CyclicCase run_cyclic_case(const SampleData& prepared, const LawParameter
                 history ? "; the history so far is kept in " + o.history_csv : std::string(), ")"));
         };
         if (!std::isfinite(s) || !std::isfinite(e)) stop("the stress or the strain is not finite");
-        if (std::fabs(e) > o.max_strain)
-            stop(detail::concat("strain ", e, " is beyond max_strain ", o.max_strain,
-                                ": the platen went through the sample or it flew apart"));
+        // The sample's mean strain and the strain now: within one sampling interval a platen
+        // can go through the sample before the mean shows it.
+        for (const double strain : {e, strain_now()})
+            if (std::fabs(strain) > o.max_strain)
+                stop(detail::concat("strain ", strain, " is beyond max_strain ", o.max_strain,
+                                    ": the platen went through the sample or it flew apart"));
         out.time.push_back(t);
         out.stress.push_back(s);
         out.strain.push_back(e);
