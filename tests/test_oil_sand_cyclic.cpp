@@ -100,6 +100,12 @@ TEST_CASE("a bitumen lattice gives the analytic viscoelastic modulus of its colu
         CHECK(c.summary.lsq.modulus == rel_approx(std::abs(e)).epsilon(0.01));
         CHECK(std::fabs(c.summary.lsq.phase_deg - std::arg(e) * 180.0 / std::numbers::pi) < 0.5);
         CHECK(c.summary.peak_modulus_detrended.mean == rel_approx(std::abs(e)).epsilon(0.02));
+        // The masses come from the network's stiffness: its N_x columns of two wall springs and
+        // N_y - 1 Burgers contacts of |K*(omega)| in series (the rows shear nothing: every
+        // column moves alike).
+        const double k_burgers = burgers::dynamic_modulus(element, 2.0 * std::numbers::pi * f);
+        CHECK(c.axial_stiffness ==
+              rel_approx(double(nx) / (2.0 / wall_k + double(ny - 1) / k_burgers)).epsilon(1e-6));
         // Quasi-static by construction, and the energy books close.
         CHECK(c.load_period_over_natural >= 19.99);
         CHECK(c.inertia_ratio < 0.05);
