@@ -9,12 +9,12 @@
 // period of a column, T_n = 4 sqrt(M' / K) (M' the scaled sample mass, K the static axial
 // stiffness of its contact network against the platen, measure/network_stiffness.hpp, with
 // each law's springs at the load frequency: Burgers |K*(omega)|, linear k_n and k_t, no
-// sliding and no bridges, so an upper bound of the stiffness and a lower bound of T_n), must stay
-// quasi_static_ratio times below the load
-// period. Each body whose own critical step is short is scaled to a common step; the largest
-// common step that keeps T_n in bounds is the time step. Reported
-// checks: T / T_n(s), and the largest net inertial force sum m a of the bodies over the applied
-// force amplitude sigma_0 W t (both walls and the sample balance it when inertia is negligible),
+// sliding and no bridges, so K errs high and T_n short for the axial mode; other modes are not
+// estimated, and the measured inertia ratio is the check), must stay quasi_static_ratio times
+// below the load period. Each body whose own critical step is short is scaled to a common
+// step; the largest common step that keeps T_n in bounds is the time step. Reported checks:
+// T / T_n(s), and the largest net inertial force sum m a of the bodies over the applied force
+// amplitude sigma_0 W t (both walls and the sample balance it when inertia is negligible),
 // both as means over each sampling interval: the history samples are such means (time at the
 // interval's centre), which filters contact-scale ringing far above the load frequency.
 //
