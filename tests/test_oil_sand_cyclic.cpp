@@ -278,6 +278,17 @@ TEST_CASE("a platen driven through the sample stops the run with a diagnostic") 
                          doctest::Contains("is beyond max_strain 0.5"), instability_error);
 }
 
+TEST_CASE("a platen that touches nothing is refused before the run") {
+    const LawParameters laws = lattice_laws();
+    SampleData d = lattice_sample(laws);
+    Wall& top = d.assembly.walls[BoxWalls{}.top];
+    top.a.y += 1e-6; // 1 um above the lattice: no contact, no stiffness to size the masses with
+    top.b.y += 1e-6;
+    CHECK_THROWS_WITH_AS(
+        run_cyclic_case(d, laws, {.frequency = 5.0, .cycles = 2, .skip_cycles = 0}),
+        doctest::Contains("carry no load from the top platen (it touches nothing)"), input_error);
+}
+
 namespace {
 // A study's summary.csv and checks.csv, from the folder named by the environment variable.
 struct StudyOutput {

@@ -154,7 +154,8 @@ ContactSprings law_springs(const typename Law::Params& p, double omega) {
 }
 
 /// Axial stiffness of the sample's contact network against the top wall at the load's angular
-/// frequency [N/m]: contacts in touch, and Burgers bonds that hold across a gap.
+/// frequency [N/m]: contacts in touch, and Burgers contacts that carry force across a gap (the
+/// bonds; a water bridge on a bitumen-water contact counts too, a small over-estimate).
 template <class Sim>
 double axial_network_stiffness(const Sim& sim, const LawParameters& laws, double omega,
                                const BoxWalls& walls) {
@@ -198,7 +199,7 @@ inline CyclicCase run_cyclic_case(const SampleData& prepared, const LawParameter
     // Density scaling per body (PFC): every body whose own critical step is short gets the mass
     // that brings it to a common step dt / safety, and dt is the largest for which the scaled
     // sample's lowest natural period 4 sqrt(M' / K) is still quasi_static_ratio x below the
-    // load period, i.e. M' = multiplier x K_V (T / (4 ratio))^2.
+    // load period, i.e. M' = multiplier x K (T / (4 ratio))^2.
     // A tiny step: the probe only measures (the prepared step is for the true masses).
     Settings probe_settings = prepared.settings;
     probe_settings.time_step = 1e-300;
@@ -217,7 +218,7 @@ inline CyclicCase run_cyclic_case(const SampleData& prepared, const LawParameter
                                                       2.0 * std::numbers::pi * o.frequency, walls);
         require(stiffness > 0.0,
                 "cyclic test: the sample's contacts carry no load from the top platen (it touches "
-                "nothing, or nothing joins it to the bottom wall): consolidate the sample first");
+                "nothing): consolidate the sample first");
         const std::vector<double> restored = probe.body_critical_time_steps();
         for (std::size_t b = 0; b < dt_body.size(); ++b)
             dt_body[b] = std::min(dt_body[b], restored[b]);
