@@ -422,6 +422,49 @@ TEST_CASE("fit_harmonic over an arbitrary window") {
         doctest::Contains("window"), input_error);
 }
 
+TEST_CASE("fit_sinusoids: offset, drift and fundamental of each signal, as fit_harmonic's") {
+    // Three signals y_k = c_k + d_k t + a_k cos(w t - p_k) on one time base (a shifted grid),
+    // fitted over a window of whole and part cycles: exact to round-off.
+    const double f = 7.0, w = 2.0 * pi * f;
+    const std::vector<double> c{1.0, -3e4, 0.0}, d{0.5, 2e3, -1e-3}, a{2.0, 5e4, 3e-5},
+        p{0.3, -1.2, 2.5};
+    std::vector<double> t;
+    std::vector<std::vector<double>> y(3);
+    for (std::size_t i = 0; i < 600; ++i) {
+        t.push_back((double(i) + 0.37) / (100.0 * f));
+        for (std::size_t k = 0; k < 3; ++k)
+            y[k].push_back(c[k] + d[k] * t.back() + a[k] * std::cos(w * t.back() - p[k]));
+    }
+    const dynamic::Options o{.frequency = f};
+    const double t_begin = 0.4 / f, t_end = 5.2 / f;
+    const auto fits = dynamic::fit_sinusoids(t, y, o, t_begin, t_end);
+    REQUIRE(fits.size() == 3);
+    for (std::size_t k = 0; k < 3; ++k) {
+        CAPTURE(k);
+        CHECK(fits[k].offset == rel_approx(c[k]).scale(a[k]).epsilon(1e-9));
+        CHECK(fits[k].drift == rel_approx(d[k]).scale(a[k] * f).epsilon(1e-9));
+        CHECK(fits[k].amplitude() == rel_approx(a[k]).epsilon(1e-9));
+        CHECK(fits[k].phase_rad() == rel_approx(p[k]).scale(1.0).epsilon(1e-9));
+        CHECK(fits[k].rms_residual < 1e-9 * a[k]);
+    }
+    // The same numbers as fit_harmonic on a (stress, strain) pair of them.
+    const auto h = dynamic::fit_harmonic(t, y[1], y[2], o, t_begin, t_end);
+    CHECK(h.stress.cos_coef == rel_approx(fits[1].cos_coef).epsilon(1e-12));
+    CHECK(h.strain.sin_coef == rel_approx(fits[2].sin_coef).epsilon(1e-12));
+
+    std::vector<std::vector<double>> short_one = y;
+    short_one[2].pop_back();
+    CHECK_THROWS_WITH_AS(dynamic::fit_sinusoids(t, short_one, o, t_begin, t_end),
+                         doctest::Contains("signal 2 has 599 samples but time has 600"),
+                         input_error);
+    std::vector<std::vector<double>> nan_one = y;
+    nan_one[0][17] = std::nan("");
+    CHECK_THROWS_WITH_AS(dynamic::fit_sinusoids(t, nan_one, o, t_begin, t_end),
+                         doctest::Contains("signal 0[17] must be finite"), input_error);
+    CHECK_THROWS_WITH_AS(dynamic::fit_sinusoids(t, y, o, t_end, t_begin),
+                         doctest::Contains("is empty"), input_error);
+}
+
 TEST_CASE("bad input names the field and the value") {
     const LinearCase c;
     const Record r = c.record(50, 4, 0.0, 0.0);

@@ -42,6 +42,7 @@
 #include <limits>
 #include <numbers>
 #include <span>
+#include <string>
 #include <string_view>
 #include <tuple>
 #include <utility>
@@ -165,17 +166,18 @@ inline double wrap_deg(double d) {
     return d;
 }
 
-/// Checks sizes, finiteness, strictly increasing time and the frequency.
-inline void validate_record(std::span<const double> time, std::span<const double> stress,
-                            std::span<const double> strain, double frequency, double start_time) {
+/// Checks the record's signals (named for the messages): sizes, finiteness, strictly increasing
+/// time and the frequency.
+inline void validate_signals(std::span<const double> time,
+                             std::span<const std::span<const double>> signals,
+                             std::span<const std::string> names, double frequency,
+                             double start_time) {
     require_positive("dynamic frequency [Hz]", frequency);
     require_finite("dynamic start_time [s]", start_time);
-    if (stress.size() != time.size())
-        throw input_error(detail::concat("dynamic stress has ", stress.size(),
-                                         " samples but time has ", time.size()));
-    if (strain.size() != time.size())
-        throw input_error(detail::concat("dynamic strain has ", strain.size(),
-                                         " samples but time has ", time.size()));
+    for (std::size_t k = 0; k < signals.size(); ++k)
+        if (signals[k].size() != time.size())
+            throw input_error(detail::concat("dynamic ", names[k], " has ", signals[k].size(),
+                                             " samples but time has ", time.size()));
     if (time.size() < 2)
         throw input_error(detail::concat("dynamic time has ", time.size(),
                                          " samples; at least two cycles are needed"));
@@ -186,13 +188,20 @@ inline void validate_record(std::span<const double> time, std::span<const double
                     detail::concat("dynamic ", name, "[", i, "] must be finite, got ", v[i]));
     };
     finite("time", time);
-    finite("stress", stress);
-    finite("strain", strain);
+    for (std::size_t k = 0; k < signals.size(); ++k) finite(names[k], signals[k]);
     for (std::size_t i = 1; i < time.size(); ++i)
         if (!(time[i] > time[i - 1]))
             throw input_error(detail::concat("dynamic time must increase strictly: time[", i,
                                              "] = ", time[i], " <= time[", i - 1,
                                              "] = ", time[i - 1]));
+}
+
+/// validate_signals for a stress and a strain.
+inline void validate_record(std::span<const double> time, std::span<const double> stress,
+                            std::span<const double> strain, double frequency, double start_time) {
+    const std::span<const double> signals[2] = {stress, strain};
+    const std::string names[2] = {"stress", "strain"};
+    validate_signals(time, signals, names, frequency, start_time);
 }
 
 /// Linear interpolation of y at t, time[0] <= t <= time.back() (clamped: callers stay within
@@ -316,16 +325,13 @@ inline DetrendedPeak detrended_peak(std::span<const double> time, std::span<cons
 
 /// Design matrix on the samples of w: columns 1, f (t - t_mid), then cos and sin of k w (t - t0)
 /// for k = 1 .. harmonics (centring and scaling time keeps the columns of order one, so the QR
-/// is well conditioned whatever t0 and the window length); and the stress and strain on the
-/// same rows, the two right hand sides.
-inline std::pair<Eigen::MatrixXd, Eigen::MatrixXd>
-design(std::span<const double> time, std::span<const double> stress, std::span<const double> strain,
-       double frequency, double start_time, const Window& w, int harmonics) {
+/// is well conditioned whatever t0 and the window length).
+inline Eigen::MatrixXd design_matrix(std::span<const double> time, double frequency,
+                                     double start_time, const Window& w, int harmonics) {
     const std::size_t n = w.end - w.begin;
     const double omega = 2.0 * std::numbers::pi * frequency;
     const double t_mid = 0.5 * (w.t_start + w.t_end);
     Eigen::MatrixXd a(n, 2 + 2 * harmonics);
-    Eigen::MatrixXd rhs(n, 2);
     for (std::size_t r = 0; r < n; ++r) {
         const std::size_t i = w.begin + r;
         const double tau = time[i] - start_time;
@@ -336,10 +342,49 @@ design(std::span<const double> time, std::span<const double> stress, std::span<c
             a(row, 2 * k) = std::cos(k * omega * tau);
             a(row, 2 * k + 1) = std::sin(k * omega * tau);
         }
-        rhs(row, 0) = stress[i];
-        rhs(row, 1) = strain[i];
     }
-    return {std::move(a), std::move(rhs)};
+    return a;
+}
+
+/// The signals on the samples of w, one column each: the right hand sides.
+inline Eigen::MatrixXd signal_columns(std::span<const std::span<const double>> signals,
+                                      const Window& w) {
+    Eigen::MatrixXd rhs(Eigen::Index(w.end - w.begin), Eigen::Index(signals.size()));
+    for (std::size_t c = 0; c < signals.size(); ++c)
+        for (std::size_t r = 0; r < w.end - w.begin; ++r)
+            rhs(Eigen::Index(r), Eigen::Index(c)) = signals[c][w.begin + r];
+    return rhs;
+}
+
+/// design_matrix and the stress and strain on the same rows, the two right hand sides.
+inline std::pair<Eigen::MatrixXd, Eigen::MatrixXd>
+design(std::span<const double> time, std::span<const double> stress, std::span<const double> strain,
+       double frequency, double start_time, const Window& w, int harmonics) {
+    const std::span<const double> signals[2] = {stress, strain};
+    return {design_matrix(time, frequency, start_time, w, harmonics), signal_columns(signals, w)};
+}
+
+/// Offset, drift and fundamental of every signal on the samples of w: one QR for them all.
+inline std::vector<SinusoidFit> fit_columns(std::span<const double> time,
+                                            std::span<const std::span<const double>> signals,
+                                            double frequency, double start_time, const Window& w) {
+    const std::size_t n = w.end - w.begin;
+    const double t_mid = 0.5 * (w.t_start + w.t_end);
+    const Eigen::MatrixXd a = design_matrix(time, frequency, start_time, w, 1);
+    const Eigen::MatrixXd rhs = signal_columns(signals, w);
+    const Eigen::MatrixXd x = Eigen::ColPivHouseholderQR<Eigen::MatrixXd>(a).solve(rhs);
+    const Eigen::MatrixXd res = a * x - rhs;
+    std::vector<SinusoidFit> fits(signals.size());
+    for (std::size_t k = 0; k < signals.size(); ++k) {
+        const auto c = Eigen::Index(k);
+        SinusoidFit& s = fits[k];
+        s.drift = x(1, c) * frequency;
+        s.offset = x(0, c) + s.drift * (start_time - t_mid);
+        s.cos_coef = x(2, c);
+        s.sin_coef = x(3, c);
+        s.rms_residual = std::sqrt(res.col(c).squaredNorm() / double(n));
+    }
+    return fits;
 }
 
 /// Least squares fit of stress and strain on the samples of w: offset, drift and the
@@ -348,23 +393,11 @@ inline HarmonicEstimate fit_window(std::span<const double> time, std::span<const
                                    std::span<const double> strain, double frequency,
                                    double start_time, const Window& w) {
     const std::size_t n = w.end - w.begin;
-    const double t_mid = 0.5 * (w.t_start + w.t_end);
-    const auto [a, rhs] = design(time, stress, strain, frequency, start_time, w, 1);
-    const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(a);
-    const Eigen::MatrixXd x = qr.solve(rhs);
-    const Eigen::MatrixXd res = a * x - rhs;
-    const auto to_fit = [&](Eigen::Index c) {
-        SinusoidFit s;
-        s.drift = x(1, c) * frequency;
-        s.offset = x(0, c) + s.drift * (start_time - t_mid);
-        s.cos_coef = x(2, c);
-        s.sin_coef = x(3, c);
-        s.rms_residual = std::sqrt(res.col(c).squaredNorm() / double(n));
-        return s;
-    };
+    const std::span<const double> signals[2] = {stress, strain};
+    const auto fits = fit_columns(time, signals, frequency, start_time, w);
     HarmonicEstimate h;
-    h.stress = to_fit(0);
-    h.strain = to_fit(1);
+    h.stress = fits[0];
+    h.strain = fits[1];
     h.modulus = h.stress.amplitude() / h.strain.amplitude();
     h.phase_deg =
         wrap_deg((h.strain.phase_rad() - h.stress.phase_rad()) * 180.0 / std::numbers::pi);
@@ -432,6 +465,20 @@ inline std::size_t complete_cycles(std::span<const double> time, std::span<const
     return n;
 }
 
+namespace internal {
+/// The samples of [t_begin, t_end) for a fit: a window that is not empty and holds at least 4.
+inline Window fit_samples(std::span<const double> time, double t_begin, double t_end) {
+    if (!(t_end > t_begin))
+        throw input_error(detail::concat("dynamic fit window [", t_begin, ", ", t_end,
+                                         ") s is empty: t_end must exceed t_begin"));
+    const auto w = window(time, t_begin, t_end, time_tolerance(time));
+    if (w.end - w.begin < 4)
+        throw input_error(detail::concat("dynamic fit window [", t_begin, ", ", t_end, ") s holds ",
+                                         w.end - w.begin, " samples; at least 4 are needed"));
+    return w;
+}
+} // namespace internal
+
 /// Least squares sinusoid with drift, fitted to stress and strain on [t_begin, t_end) (samples
 /// with t_begin <= t < t_end); the phase reference is t0 = o.start_time. Whole cycles make the
 /// constant and the harmonic orthogonal; any window of at least 4 samples works.
@@ -439,14 +486,22 @@ inline HarmonicEstimate fit_harmonic(std::span<const double> time, std::span<con
                                      std::span<const double> strain, const Options& o,
                                      double t_begin, double t_end) {
     internal::validate_record(time, stress, strain, o.frequency, o.start_time);
-    if (!(t_end > t_begin))
-        throw input_error(detail::concat("dynamic fit window [", t_begin, ", ", t_end,
-                                         ") s is empty: t_end must exceed t_begin"));
-    const auto w = internal::window(time, t_begin, t_end, time_tolerance(time));
-    if (w.end - w.begin < 4)
-        throw input_error(detail::concat("dynamic fit window [", t_begin, ", ", t_end, ") s holds ",
-                                         w.end - w.begin, " samples; at least 4 are needed"));
-    return internal::fit_window(time, stress, strain, o.frequency, o.start_time, w);
+    return internal::fit_window(time, stress, strain, o.frequency, o.start_time,
+                                internal::fit_samples(time, t_begin, t_end));
+}
+
+/// The same sinusoid with drift fitted to each of several signals recorded at the same times
+/// (e.g. the stress each contact law carries), on [t_begin, t_end): one design matrix and one QR
+/// for all of them. Phases are referred to t0 = o.start_time, as fit_harmonic's.
+inline std::vector<SinusoidFit> fit_sinusoids(std::span<const double> time,
+                                              std::span<const std::vector<double>> signals,
+                                              const Options& o, double t_begin, double t_end) {
+    std::vector<std::span<const double>> views(signals.begin(), signals.end());
+    std::vector<std::string> names;
+    for (std::size_t k = 0; k < signals.size(); ++k) names.push_back(detail::concat("signal ", k));
+    internal::validate_signals(time, views, names, o.frequency, o.start_time);
+    return internal::fit_columns(time, views, o.frequency, o.start_time,
+                                 internal::fit_samples(time, t_begin, t_end));
 }
 
 namespace internal {

@@ -425,11 +425,10 @@ inline CyclicCase run_cyclic_case(const SampleData& prepared, const LawParameter
         return std::complex<double>(y.cos_coef, -y.sin_coef); // y = Re(Y exp(i w t))
     };
     const std::complex<double> strain = phasor(out.summary.lsq.strain);
-    for (std::size_t r = 0; r < rule::count; ++r) {
-        const auto fit = dynamic::fit_harmonic(rule_stress_time, rule_stress[r], rule_stress[r],
-                                               whole, t_begin, t_end);
-        out.modulus_by_rule[r] = phasor(fit.stress) / strain;
-    }
+    const auto by_rule =
+        dynamic::fit_sinusoids(rule_stress_time, rule_stress, whole, t_begin, t_end);
+    for (std::size_t r = 0; r < rule::count; ++r)
+        out.modulus_by_rule[r] = phasor(by_rule[r]) / strain;
     out.wall_seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - clock0).count();
     return out;
