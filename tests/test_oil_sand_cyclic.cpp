@@ -369,9 +369,9 @@ TEST_CASE("quick oil-sand study: trends and consistency of the measured moduli" 
         CHECK(loop[r] == rel_approx(diss[r]).epsilon(0.05)); // loop work = contact dissipation
     }
     // The contacts' moduli, law by law (Love-Weber stresses), add up to the platen's: two
-    // measurements of one response (seen: within 1.5 %). Where the bitumen carries load it
+    // measurements of one response (seen: within 1.3 %). Where the bitumen carries load it
     // carries a third of the storage modulus (seen: 33-39 %); at 10 degC the skeleton of grains
-    // (and the walls) carries it all, the bitumen 0.05-0.17 %.
+    // (and the walls) carries it all, the bitumen 0.04-0.16 %.
     const CsvTable by_law =
         CsvTable::read(std::string(std::getenv("VISCODEM_QUICK_OUT")) + "/moduli_by_contact.csv");
     REQUIRE(by_law.rows() == rows);

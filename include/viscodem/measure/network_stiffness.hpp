@@ -99,38 +99,38 @@ double wall_network_stiffness(const Sim& sim, std::size_t moving, Springs&& spri
         }
     });
 
-    if (n == 0) {
-        double e2 = 0.0;
-        for (const Spring& s : list) e2 += s.k * s.shift * s.shift;
-        return e2;
-    }
-    std::vector<Eigen::Triplet<double>> triplets;
-    triplets.reserve(list.size() * 36 + std::size_t(n));
-    Eigen::VectorXd f = Eigen::VectorXd::Zero(n);
-    double diag_sum[2] = {0.0, 0.0};
-    std::size_t diag_count[2] = {0, 0};
-    for (const Spring& s : list)
-        for (int p = 0; p < 6; ++p) {
-            if (s.dof[p] < 0) continue;
-            f[s.dof[p]] -= s.k * s.g[p] * s.shift;
-            for (int q = 0; q < 6; ++q)
-                if (s.dof[q] >= 0) triplets.emplace_back(s.dof[p], s.dof[q], s.k * s.g[p] * s.g[q]);
-            diag_sum[s.dof[p] % 3 == 2] += s.k * s.g[p] * s.g[p];
+    Eigen::VectorXd u; // the free bodies' displacements; none when every body is held
+    if (n > 0) {
+        std::vector<Eigen::Triplet<double>> triplets;
+        triplets.reserve(list.size() * 36 + std::size_t(n));
+        Eigen::VectorXd f = Eigen::VectorXd::Zero(n);
+        double diag_sum[2] = {0.0, 0.0}; // translations, rotations
+        for (const Spring& s : list)
+            for (int p = 0; p < 6; ++p) {
+                if (s.dof[p] < 0) continue;
+                f[s.dof[p]] -= s.k * s.g[p] * s.shift;
+                for (int q = 0; q < 6; ++q)
+                    if (s.dof[q] >= 0)
+                        triplets.emplace_back(s.dof[p], s.dof[q], s.k * s.g[p] * s.g[q]);
+                diag_sum[s.dof[p] % 3 == 2] += s.k * s.g[p] * s.g[p];
+            }
+        // Two translations and one rotation per free body.
+        const double diag_count[2] = {2.0 * double(n / 3), double(n / 3)};
+        double ridge[2];
+        for (int kind = 0; kind < 2; ++kind) {
+            const double mean = diag_sum[kind] / diag_count[kind];
+            ridge[kind] = mean > 0.0 ? 1e-10 * mean : 1.0;
         }
-    for (std::int64_t d = 0; d < n; ++d) ++diag_count[d % 3 == 2];
-    for (int kind = 0; kind < 2; ++kind) {
-        const double mean = diag_count[kind] ? diag_sum[kind] / double(diag_count[kind]) : 0.0;
-        diag_sum[kind] = mean > 0.0 ? 1e-10 * mean : 1.0;
+        for (std::int64_t d = 0; d < n; ++d) triplets.emplace_back(d, d, ridge[d % 3 == 2]);
+        Eigen::SparseMatrix<double> K(n, n);
+        K.setFromTriplets(triplets.begin(), triplets.end());
+        Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver(K);
+        require(solver.info() == Eigen::Success,
+                "network stiffness: the contact network's stiffness matrix could not be factored");
+        u = solver.solve(f);
+        require(solver.info() == Eigen::Success && u.allFinite(),
+                "network stiffness: the solve failed (a non-finite displacement)");
     }
-    for (std::int64_t d = 0; d < n; ++d) triplets.emplace_back(d, d, diag_sum[d % 3 == 2]);
-    Eigen::SparseMatrix<double> K(n, n);
-    K.setFromTriplets(triplets.begin(), triplets.end());
-    Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver(K);
-    require(solver.info() == Eigen::Success,
-            "network stiffness: the contact network's stiffness matrix could not be factored");
-    const Eigen::VectorXd u = solver.solve(f);
-    require(solver.info() == Eigen::Success && u.allFinite(),
-            "network stiffness: the solve failed (a non-finite displacement)");
 
     double e2 = 0.0; // 2 x the elastic energy = the stiffness for a unit displacement
     for (const Spring& s : list) {
