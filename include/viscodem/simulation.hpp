@@ -251,6 +251,7 @@ public:
 
     // ---- the engine interface integrators use ---------------------------------------------
 
+    /// Writable for integrators and boundary control; change masses with scale_body_masses().
     Assembly& assembly() {
         return a_;
     }
@@ -373,6 +374,29 @@ public:
     }
     Damping& damping() {
         return damping_;
+    }
+
+    /// Density scaling of a running model: body b's mass and moment of inertia times factor[b]
+    /// (velocities kept, as PFC does). Use this rather than writing the masses through
+    /// assembly(): the contact pairs' effective masses, which set the dashpots of laws with a
+    /// damping ratio, and dt_crit are derived from the masses and are refreshed here (otherwise
+    /// only at the next neighbour rebuild or run()).
+    void scale_body_masses(const std::vector<double>& factor) {
+        require(factor.size() == a_.body_count(),
+                detail::concat("scale_body_masses: ", factor.size(), " factors for ",
+                               a_.body_count(), " bodies"));
+        for (std::size_t b = 0; b < factor.size(); ++b)
+            require(std::isfinite(factor[b]) && factor[b] > 0.0,
+                    detail::concat("scale_body_masses: factor for body ", b,
+                                   " must be positive and finite, got ", factor[b]));
+        for (std::size_t b = 0; b < factor.size(); ++b) {
+            a_.body_mass[b] *= factor[b];
+            a_.body_inertia[b] *= factor[b];
+            a_.body_inv_mass[b] /= factor[b];
+            a_.body_inv_inertia[b] /= factor[b];
+        }
+        refresh_effective_masses();
+        dt_crit_ = critical_time_step();
     }
 
     template <std::size_t R>

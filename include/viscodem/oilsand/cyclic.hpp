@@ -269,7 +269,7 @@ inline CyclicCase run_cyclic_case(const SampleData& prepared, const LawParameter
     {
         Simulation<OilSandLaws> probe(scaled, laws, probe_settings);
         restore(probe, prepared);
-        internal::scale_masses(probe.assembly(), factor);
+        probe.scale_body_masses(factor);
         dt_crit = probe.critical_time_step();
     }
     out.dt_over_dt_crit = out.time_step / dt_crit;
@@ -300,7 +300,10 @@ inline CyclicCase run_cyclic_case(const SampleData& prepared, const LawParameter
                                     {.mass = out.platen_mass, .box = walls}),
                   {});
     restore(sim, prepared);
-    internal::scale_masses(sim.assembly(), factor);
+    // Through the simulation, so that the contacts' dashpots see the scaled masses (written into
+    // the assembly after restore, the pairs kept the true masses' effective masses until a
+    // neighbour rebuild: the quartz and wall dashpots then damped at about 1e-4, not 0.1).
+    sim.scale_body_masses(factor);
 
     const double h0 = box0.height(), width = box0.width();
     out.volume = width * h0 * thickness;
