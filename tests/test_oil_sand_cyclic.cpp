@@ -330,9 +330,12 @@ StudyOutput read_study_output(const char* variable) {
 // the contact dissipation of each cycle. At 10 degC the very soft synthetic bitumen (G1 ~ 3e5
 // Pa, Maxwell time 5 ms) has flowed out of the grain contacts during consolidation and the
 // quartz skeleton carries the load: nearly elastic (phi ~ 1-2 deg), and loops so thin that
-// grains shifting within a cycle, which store or release some of the cycle's work, move the
-// loop work off the dissipation (seen: 7.7 % and 1.6 % here), within the run's own check of
-// 10 % (CaseCheckLimits::loop_dissipation_mismatch; docs/oil-sand.md).
+// the sample's settling moves the loop work off the dissipation. This sample is held for 3
+// relaxation times only and still compacts by 2.3e-6 and 1.2e-6 per measured cycle at 10 Hz:
+// at the mean stress that is 0.28 and 0.15 J/m^3 of work stored in the skeleton, against loop
+// works of 2.15 and 1.54 (seen: the loop work 9.9 % above the dissipation at 10 Hz, 2.5 % at
+// 3 Hz; the detrended loops within 3 %). So 15 % here, 5 % where the bitumen carries load; the
+// run's own check (CaseCheckLimits::loop_dissipation_mismatch, 10 %) reports the case as it is.
 TEST_CASE("quick oil-sand study: trends and consistency of the measured moduli" * doctest::skip()) {
     const auto [T, f, e, phi, el, phil, loop, diss, balance, inertia, ratio, residual, second,
                 rows] = read_study_output("VISCODEM_QUICK_OUT");
@@ -350,8 +353,8 @@ TEST_CASE("quick oil-sand study: trends and consistency of the measured moduli" 
         CHECK(phil[r] < 90.0);
         CHECK(phi[r] > 0.0);
         CHECK(phi[r] < 90.0);
-        CHECK(e[r] == rel_approx(el[r]).epsilon(0.05));     // peak and least squares agree
-        CHECK(loop[r] == rel_approx(diss[r]).epsilon(0.1)); // a steady cyclic state
+        CHECK(e[r] == rel_approx(el[r]).epsilon(0.05));      // peak and least squares agree
+        CHECK(loop[r] == rel_approx(diss[r]).epsilon(0.15)); // a nearly steady cyclic state
         // In the linear range (quick.toml's amplitudes; at 50 kPa the second harmonic was
         // 5.5 % at -30 degC, 10 Hz, and the peak lag 4.0 deg ahead of the fitted phase).
         CHECK(second[r] < 0.03);
@@ -360,16 +363,16 @@ TEST_CASE("quick oil-sand study: trends and consistency of the measured moduli" 
         CHECK(std::fabs(phi[r] - phil[r]) < peak_phase_shift_bound_deg(residual[r]) + 0.5);
         // At 10 degC phi is 1-2 deg, and harmonics of 0.4-1.2 % move the peak by tenths of a
         // degree (a harmonic n of relative amplitude h by up to n h rad), a third or more of
-        // phi (seen: 1.5 against 2.1 deg at 10 Hz, 0.75 against 1.67 at 3 Hz): there only the
+        // phi (seen: 1.6 against 2.3 deg at 10 Hz, 0.84 against 1.85 at 3 Hz): there only the
         // bound above holds.
         if (T[r] > 0.0) continue;
         // Where the bitumen carries load, the two phase angles agree within 5 % (seen: within
-        // 0.6 % but for -20 degC, 3 Hz, 4.0 %).
+        // 0.9 % but for -20 degC, 3 Hz, 4.1 %).
         CHECK(phi[r] == rel_approx(phil[r]).epsilon(0.05));
         CHECK(loop[r] == rel_approx(diss[r]).epsilon(0.05)); // loop work = contact dissipation
     }
     // The contacts' moduli, law by law (Love-Weber stresses), add up to the platen's: two
-    // measurements of one response (seen: within 1.3 %). Where the bitumen carries load it
+    // measurements of one response (seen: within 1.1 %). Where the bitumen carries load it
     // carries a third of the storage modulus (seen: 33-39 %); at 10 degC the skeleton of grains
     // (and the walls) carries it all, the bitumen 0.04-0.16 %.
     const CsvTable by_law =
