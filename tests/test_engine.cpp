@@ -331,7 +331,7 @@ TEST_CASE("density scaling through the simulation keeps the dashpots' damping ra
     // pair's dashpot must follow the new effective mass, so the restitution stays
     // exp(-beta pi / sqrt(1 - beta^2)) and the contact lasts pi / (omega_n sqrt(1 - beta^2))
     // with omega_n = sqrt(2 k / (f m)). With the old effective mass the ratio would be
-    // beta / sqrt(f) (the restitution 0.90 instead of 0.37 here).
+    // beta / sqrt(f) (the restitution 0.91 instead of 0.37 here).
     const double r = 0.01, rho = 2650.0, v0 = 0.1, k = 1e6, beta = 0.3, f = 100.0;
     Assembly a;
     a.add_disc({.center = {-r - 1e-4, 0.0}, .radius = r, .density = rho, .velocity = {v0, 0.0}});

@@ -302,7 +302,7 @@ inline CyclicCase run_cyclic_case(const SampleData& prepared, const LawParameter
     restore(sim, prepared);
     // Through the simulation, so that the contacts' dashpots see the scaled masses (written into
     // the assembly after restore, the pairs kept the true masses' effective masses until a
-    // neighbour rebuild: the quartz and wall dashpots then damped at about 1e-4, not 0.1).
+    // neighbour rebuild: the quartz-quartz dashpots then damped at about 1e-4 of their ratio).
     sim.scale_body_masses(factor);
 
     const double h0 = box0.height(), width = box0.width();
