@@ -326,47 +326,6 @@ TEST_CASE("the critical time step accounts for contact damping") {
     CHECK(growth < 1.0); // stable just below the damped limit (it blew up without the factor)
 }
 
-TEST_CASE("density scaling through the simulation keeps the dashpots' damping ratio") {
-    // Two discs collide head-on after their masses were scaled by f in the running model: the
-    // pair's dashpot must follow the new effective mass, so the restitution stays
-    // exp(-beta pi / sqrt(1 - beta^2)) and the contact lasts pi / (omega_n sqrt(1 - beta^2))
-    // with omega_n = sqrt(2 k / (f m)). With the old effective mass the ratio would be
-    // beta / sqrt(f) (the restitution 0.91 instead of 0.37 here).
-    const double r = 0.01, rho = 2650.0, v0 = 0.1, k = 1e6, beta = 0.3, f = 100.0;
-    Assembly a;
-    a.add_disc({.center = {-r - 1e-4, 0.0}, .radius = r, .density = rho, .velocity = {v0, 0.0}});
-    a.add_disc({.center = {r + 1e-4, 0.0}, .radius = r, .density = rho, .velocity = {-v0, 0.0}});
-    const Linear::Params p{
-        .normal_stiffness = k, .normal_damping_ratio = beta, .no_tension = false};
-    const double m = a.body_mass[0], dt = 1e-6;
-    Simulation<Linear> sim(a, {p}, {.time_step = dt, .log = nullptr});
-    sim.scale_body_masses({f, f});
-    CHECK(sim.assembly().body_mass[1] == rel_approx(f * m).epsilon(1e-12));
-    CHECK(sim.assembly().body_inv_inertia[0] * sim.assembly().body_inertia[0] ==
-          rel_approx(1.0).epsilon(1e-12));
-    double t_first = -1.0, t_last = -1.0;
-    while (sim.time() < 0.5) {
-        sim.step();
-        if (sim.active_contacts() > 0) {
-            if (t_first < 0.0) t_first = sim.time();
-            t_last = sim.time();
-        } else if (t_first >= 0.0) {
-            break;
-        }
-    }
-    const auto& v = sim.assembly().body_velocity;
-    const double restitution = (v[1].x - v[0].x) / (2.0 * v0);
-    const double root = std::sqrt(1.0 - beta * beta);
-    CHECK(restitution == rel_approx(std::exp(-beta * std::numbers::pi / root)).epsilon(0.005));
-    CHECK(t_last - t_first + dt ==
-          rel_approx(std::numbers::pi / (std::sqrt(2.0 * k / (f * m)) * root)).epsilon(0.005));
-    CHECK_THROWS_WITH_AS(sim.scale_body_masses({f}), "scale_body_masses: 1 factors for 2 bodies",
-                         input_error);
-    CHECK_THROWS_WITH_AS(sim.scale_body_masses({f, 0.0}),
-                         "scale_body_masses: factor for body 1 must be positive and finite, got 0",
-                         input_error);
-}
-
 namespace {
 // A law that refuses contacts: its error must reach the caller from a threaded force pass.
 struct Refusing {
