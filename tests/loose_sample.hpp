@@ -9,6 +9,7 @@
 #include <cstdint>
 
 #include "viscodem/boundary/servo.hpp"
+#include "viscodem/contact/burgers.hpp"
 #include "viscodem/core/assembly.hpp"
 #include "viscodem/measure/stress.hpp"
 
@@ -36,6 +37,16 @@ inline viscodem::Assembly loose_sample(int nx, int ny, std::uint64_t seed) {
                         .density = rho});
     a.add_box_walls({-0.2e-3, -0.2e-3}, {nx * h + 0.2e-3, ny * h + 0.2e-3});
     return a;
+}
+
+// The Burgers quartz pairs both consolidate: Maxwell spring 1e7 N/m (the linear sample's), flow
+// time C_m / K_m = 0.1 s, retardation time C_k / K_k = 1 ms, both far above the time step.
+inline viscodem::Burgers::Params creeping_quartz_pairs() {
+    viscodem::Burgers::Params b;
+    b.normal = {1e7, 1e6, 5e6, 5e3};
+    b.shear = {5e6, 5e5, 2.5e6, 2.5e3};
+    b.friction = 0.5;
+    return b;
 }
 
 struct ConsolidationOutcome {

@@ -31,6 +31,7 @@ constexpr double rho = 2650.0; // quartz [kg/m^3]
 
 using test_samples::check_consolidated;
 using test_samples::ConsolidationOutcome;
+using test_samples::creeping_quartz_pairs;
 using test_samples::loose_sample;
 
 using Laws =
@@ -138,10 +139,7 @@ TEST_CASE("platens consolidate a soft Burgers sample behind stiff wall contacts"
     // is 2 pi sqrt(K_c / K_sample) steps.
     using BurgersLaws =
         ByPhase<Rule<phase::quartz, phase::quartz, Burgers>, Rule<phase::any, phase::wall, Linear>>;
-    Burgers::Params b;
-    b.normal = {1e7, 1e6, 5e6, 5e3};
-    b.shear = {5e6, 5e5, 2.5e6, 2.5e3};
-    b.friction = 0.5;
+    const Burgers::Params b = creeping_quartz_pairs();
     const double k_wall = 1e9, dt = 5e-7; // 0.2 sqrt(m / k_wall) for the lightest disc
     const Linear::Params wall{.normal_stiffness = k_wall, .normal_damping_ratio = 0.3};
     Simulation<BurgersLaws, Leapfrog, StressPlatens, LocalDamping> sim(

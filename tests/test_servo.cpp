@@ -32,6 +32,7 @@ constexpr double dt = 5e-6;    // [s]; about 0.35 of the critical step once pack
 
 using test_samples::check_consolidated;
 using test_samples::ConsolidationOutcome;
+using test_samples::creeping_quartz_pairs;
 using test_samples::loose_sample;
 
 // The normal dashpot of a wall contact for a disc of the mean radius (0.9 mm).
@@ -134,10 +135,7 @@ TEST_CASE("servo consolidates a Burgers sample to the target (0.5 %), no oversho
     // frictionless walls. The sample creeps under the servo; the stop condition still holds.
     using BurgersLaws =
         ByPhase<Rule<phase::quartz, phase::quartz, Burgers>, Rule<phase::any, phase::wall, Linear>>;
-    Burgers::Params b;
-    b.normal = {1e7, 1e6, 5e6, 5e3};
-    b.shear = {5e6, 5e5, 2.5e6, 2.5e3};
-    b.friction = 0.5;
+    const Burgers::Params b = creeping_quartz_pairs();
     Simulation<BurgersLaws, Leapfrog, Servo, LocalDamping> sim(
         loose_sample(18, 17, 5), {b, wall_law(0.0)}, {.time_step = dt, .log = nullptr}, {},
         Servo({.target_stress = sigma0, .gain_factor = 0.5, .max_velocity = 0.2}),
