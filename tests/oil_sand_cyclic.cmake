@@ -23,7 +23,7 @@ if(VISCODEM_BUILD_EXAMPLES AND TARGET test_oil_sand_cyclic)
   if(EXISTS /usr/bin/python3)
     set(_quick_out ${PROJECT_BINARY_DIR}/oil_sand_cyclic_quick)
     add_test(NAME oil_sand_cyclic_quick_plot
-             COMMAND sh -c "rm -f \"$1\"/*.png && /usr/bin/python3 \"$0\" \"$1\" && for f in strain_response modulus_phase hysteresis temperature; do test -s \"$1/$f.png\" || { echo \"no $f.png\"; exit 1; }; done"
+             COMMAND sh -c "rm -f \"$1\"/*.png && /usr/bin/python3 \"$0\" \"$1\" && for f in strain_response modulus_phase hysteresis hysteresis_detrended temperature; do test -s \"$1/$f.png\" || { echo \"no $f.png\"; exit 1; }; done"
                      ${PROJECT_SOURCE_DIR}/examples/oil_sand_cyclic/plot.py ${_quick_out})
     set_tests_properties(oil_sand_cyclic_quick_plot PROPERTIES
                          FIXTURES_REQUIRED oil_sand_cyclic_quick_study TIMEOUT 120)

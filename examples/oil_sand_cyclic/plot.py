@@ -5,6 +5,8 @@ MEASURED_CSV defaults to OUT_DIR/measured.csv, the config's measured_csv copied 
 strain_response.png  strain (and applied stress) vs time, per temperature and frequency
 modulus_phase.png    |E*| and phase angle vs frequency, both temperatures (measured overlaid)
 hysteresis.png       stress-strain loops per frequency
+hysteresis_detrended.png  every cycle's loop with its creep chord removed, per temperature and
+                     frequency (the conditioning cycles dotted)
 temperature.png      |E*| and phase angle vs temperature per frequency (three or more temperatures)
 Cases that fail one of report.md's checks (checks.csv, failed_checks) are drawn with open markers:
 their |E*| and phase are not measurements of the material.
@@ -77,6 +79,64 @@ def finish_modulus_phase(fig, a1, a2, xlabel, title, path):
     fig.savefig(path, dpi=120)
 
 
+def skipped_cycles(out):
+    """The conditioning cycles left out of the means, as report.md states them (0 if absent)."""
+    path = os.path.join(out, "report.md")
+    if os.path.exists(path):
+        with open(path) as f:
+            m = re.search(r"\| cycles \(skipped\), samples per cycle \| \d+ \((\d+)\)", f.read())
+        if m:
+            return int(m.group(1))
+    return 0
+
+
+def detrended_cycles(h, f):
+    """Each whole cycle of a history as (strain, stress), the chord from its first to its last
+    strain removed: the creep of the cycle, so that the loop closes. It is the detrending of the
+    library's peak method (measure/dynamic.hpp)."""
+    time = [r["time_s"] for r in h]
+    loops = []
+    for k in range(round(time[-1] * f)):
+        rows = [r for r, t in zip(h, time) if k / f - 1e-9 <= t <= (k + 1) / f + 1e-9]
+        if len(rows) < 3:
+            continue
+        t0, t1 = rows[0]["time_s"], rows[-1]["time_s"]
+        e0, e1 = rows[0]["strain"], rows[-1]["strain"]
+        slope = (e1 - e0) / (t1 - t0)
+        loops.append(([1e6 * (r["strain"] - e0 - slope * (r["time_s"] - t0)) for r in rows],
+                      [1e-3 * r["stress_Pa"] for r in rows]))
+    return loops
+
+
+def plot_detrended_loops(out, summary, cases, temps, freqs):
+    skip = skipped_cycles(out)
+    fig, axes = plt.subplots(len(temps), len(freqs), figsize=(3.2 * len(freqs), 3.0 * len(temps)),
+                             squeeze=False)
+    for row, t in zip(axes, temps):
+        for ax, f in zip(row, freqs):
+            h = cases.get((t, f))
+            s = [r for r in summary if r["temperature_C"] == t and r["frequency_Hz"] == f]
+            if not h or not s:
+                ax.set_visible(False)
+                continue
+            for k, (strain, stress) in enumerate(detrended_cycles(h, f)):
+                if k < skip:
+                    ax.plot(strain, stress, lw=0.6, ls=":", color="0.6",
+                            label="conditioning" if k == 0 else None)
+                else:
+                    ax.plot(strain, stress, lw=0.8, label=f"cycle {k + 1}")
+            e = s[0]["dynamic_modulus_lsq_Pa"] / 1e6
+            modulus = f"{e:.0f}" if e >= 100 else f"{e:.3g}"
+            ax.set_title(f"{t:g} degC, {f:g} Hz: |E*| {modulus} MPa, "
+                         f"phi {s[0]['phase_angle_lsq_deg']:.2g} deg (lsq)", fontsize=7)
+            ax.set_xlabel("strain - creep chord [microstrain]", fontsize=8)
+            ax.set_ylabel("stress [kPa]", fontsize=8)
+            ax.legend(fontsize=6)
+    fig.suptitle("Hysteresis loops, each cycle's creep removed\n" + NOTE, fontsize=9)
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "hysteresis_detrended.png"), dpi=120)
+
+
 def main():
     out = sys.argv[1] if len(sys.argv) > 1 else "out/oil_sand_cyclic"
     # The run copies the config's measured_csv here (and removes an old one when none is given).
@@ -144,6 +204,8 @@ def main():
     fig.suptitle("Hysteresis loops\n" + NOTE, fontsize=9)
     fig.tight_layout()
     fig.savefig(os.path.join(out, "hysteresis.png"), dpi=120)
+
+    plot_detrended_loops(out, summary, cases, temps, freqs)
 
     if len(temps) < 3:
         return

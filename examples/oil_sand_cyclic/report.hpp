@@ -630,7 +630,8 @@ inline void write_report(const std::string& path, const Study& study,
           << std::arg(sum) * 180.0 / std::numbers::pi << " | "
           << std::abs(sum) / r.result.summary.lsq.modulus << " |\n";
     }
-    o << "\nFigures: strain_response.png, modulus_phase.png, hysteresis.png (plot.py).\n";
+    o << "\nFigures: strain_response.png, modulus_phase.png, hysteresis.png, "
+         "hysteresis_detrended.png (plot.py).\n";
 }
 
 } // namespace flagship
