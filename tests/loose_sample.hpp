@@ -39,8 +39,9 @@ inline viscodem::Assembly loose_sample(int nx, int ny, std::uint64_t seed) {
     return a;
 }
 
-// The Burgers quartz pairs both consolidate: Maxwell spring 1e7 N/m (the linear sample's), flow
-// time C_m / K_m = 0.1 s, retardation time C_k / K_k = 1 ms, both far above the time step.
+// Burgers quartz pairs for the creeping sample that the servo and the platen tests both
+// consolidate: Maxwell spring 1e7 N/m (the linear sample's), flow time C_m / K_m = 0.1 s,
+// retardation time C_k / K_k = 1 ms, both far above the time step.
 inline viscodem::Burgers::Params creeping_quartz_pairs() {
     viscodem::Burgers::Params b;
     b.normal = {1e7, 1e6, 5e6, 5e3};
