@@ -389,12 +389,7 @@ public:
             require(std::isfinite(factor[b]) && factor[b] > 0.0,
                     detail::concat("scale_body_masses: factor for body ", b,
                                    " must be positive and finite, got ", factor[b]));
-        for (std::size_t b = 0; b < factor.size(); ++b) {
-            a_.body_mass[b] *= factor[b];
-            a_.body_inertia[b] *= factor[b];
-            a_.body_inv_mass[b] /= factor[b];
-            a_.body_inv_inertia[b] /= factor[b];
-        }
+        for (std::size_t b = 0; b < factor.size(); ++b) a_.scale_body_mass(b, factor[b]);
         refresh_effective_masses();
         dt_crit_ = critical_time_step();
     }
@@ -1403,10 +1398,7 @@ private:
             const double ke = 0.5 * a_.body_mass[b] * squared_norm(a_.body_velocity[b]) +
                               0.5 * a_.body_inertia[b] * a_.body_angular_velocity[b] *
                                   a_.body_angular_velocity[b];
-            a_.body_mass[b] *= f;
-            a_.body_inertia[b] *= f;
-            a_.body_inv_mass[b] /= f;
-            a_.body_inv_inertia[b] /= f;
+            a_.scale_body_mass(b, f);
             a_.body_velocity[b] = (1.0 / f) * a_.body_velocity[b];
             a_.body_angular_velocity[b] /= f;
             ledger_.mass_rescaling += ke * (1.0 - 1.0 / f);

@@ -134,6 +134,14 @@ public:
         body_inv_inertia[b] = 0.0;
     }
     bool is_kinematic(std::size_t b) const { return body_inv_mass[b] == 0.0; }
+    /// Density scaling of body b: mass and moment of inertia times f > 0, inverses divided, so a
+    /// kinematic body stays kinematic. Velocities are the caller's to keep or change.
+    void scale_body_mass(std::size_t b, double f) {
+        body_mass[b] *= f;
+        body_inertia[b] *= f;
+        body_inv_mass[b] /= f;
+        body_inv_inertia[b] /= f;
+    }
 
     /// Pebble poses from body poses (after the integrator moved the bodies).
     void update_pebbles() {

@@ -173,14 +173,6 @@ double axial_network_stiffness(const Sim& sim, const LawParameters& laws, double
     });
 }
 
-inline void scale_masses(Assembly& a, const std::vector<double>& factor) {
-    for (std::size_t b = 0; b < a.body_count(); ++b) {
-        a.body_mass[b] *= factor[b];
-        a.body_inertia[b] *= factor[b];
-        a.body_inv_mass[b] /= factor[b];
-        a.body_inv_inertia[b] /= factor[b];
-    }
-}
 } // namespace internal
 
 /// Runs one frequency on a copy of the prepared (consolidated) state.
@@ -259,7 +251,7 @@ inline CyclicCase run_cyclic_case(const SampleData& prepared, const LawParameter
     out.natural_period = 4.0 * std::sqrt(scaled_mass(dt) / stiffness);
     out.load_period_over_natural = period / out.natural_period;
     Assembly scaled = prepared.assembly;
-    internal::scale_masses(scaled, factor);
+    for (std::size_t b = 0; b < scaled.body_count(); ++b) scaled.scale_body_mass(b, factor[b]);
     // A whole number of steps per sample, at most dt.
     const double sample_dt = period / double(o.samples_per_cycle);
     const std::size_t steps_per_sample =
