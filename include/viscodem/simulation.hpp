@@ -161,6 +161,13 @@ public:
     static constexpr std::size_t rule_count = law_set::size;
     template <std::size_t R>
     using law_t = typename std::tuple_element_t<R, rules>::law;
+    /// Some law reads the pebbles' summed overlaps (ContactKinematics::compaction_i/j).
+    static constexpr bool any_compaction = [] {
+        return []<std::size_t... R>(std::index_sequence<R...>) {
+            return (UsesCompaction<law_t<R>> || ...);
+        }
+        (std::make_index_sequence<rule_count>{});
+    }();
 
     Simulation(Assembly assembly, params_type params, Settings settings, Integrator integrator = {},
                Boundary boundary = {}, Damping damping = {})
@@ -277,6 +284,9 @@ public:
                 force[b] = Vec2{};
                 torque[b] = 0.0;
             }
+        }
+        if constexpr (any_compaction) {
+            if (!overlap_budget_.empty()) overlap_sums(overlap_sum_);
         }
         for_each_rule([&](auto r) {
             constexpr std::size_t R = decltype(r)::value;
@@ -622,8 +632,36 @@ public:
     }
 
     /// Elastic energy held by the contacts (laws that define stored_energy) [J].
+    /// Volume budgets of UsesCompaction laws, one per pebble [m]: how much summed overlap with
+    /// partners of such laws a pebble takes before the law's many-body term engages (< 0: no
+    /// budget, the term never engages). Empty: none (the default).
+    void set_overlap_budgets(std::vector<double> budget) {
+        require(budget.empty() || budget.size() == a_.pebble_count(),
+                detail::concat("overlap budgets: ", budget.size(), " given for ", a_.pebble_count(),
+                               " pebbles"));
+        for (std::size_t p = 0; p < budget.size(); ++p)
+            require(std::isfinite(budget[p]),
+                    detail::concat("overlap budget of pebble ", p, " is not finite: ", budget[p]));
+        overlap_budget_ = std::move(budget);
+    }
+    const std::vector<double>& overlap_budgets() const {
+        return overlap_budget_;
+    }
+    /// Every pebble's summed compaction measure (Law::compaction_measure of each positive
+    /// overlap) with its partners in UsesCompaction laws now [m] (e.g. the as-built budgets:
+    /// set_overlap_budgets(sim.current_overlap_sums())).
+    std::vector<double> current_overlap_sums() const {
+        std::vector<double> sums;
+        overlap_sums(sums);
+        return sums;
+    }
+
     double stored_energy() const {
         double e = 0.0;
+        std::vector<double> sums; // the pebbles' summed overlaps now
+        if constexpr (any_compaction) {
+            if (!overlap_budget_.empty()) overlap_sums(sums);
+        }
         for_each_rule([&](auto r) {
             constexpr std::size_t R = decltype(r)::value;
             using Law = law_t<R>;
@@ -636,6 +674,7 @@ public:
                                                     a_.pebble_radius[L.j[k]]),
                                          kin))
                         continue;
+                    if constexpr (UsesCompaction<Law>) fill_compaction(kin, L.i[k], L.j[k], sums);
                     e += Law::stored_energy(L.params, L.state[k], kin);
                 }
                 for (std::size_t k = 0; k < L.wall_pebble.size(); ++k) {
@@ -698,6 +737,43 @@ private:
 
     std::size_t wall_offset(std::size_t rule) const {
         return wall_offsets_[rule];
+    }
+
+    /// Every pebble's summed compaction measure (of its positive overlaps) over the pairs of
+    /// UsesCompaction laws.
+    void overlap_sums(std::vector<double>& sum) const {
+        sum.assign(a_.pebble_count(), 0.0);
+        for_each_rule([&](auto r) {
+            constexpr std::size_t R = decltype(r)::value;
+            using Law = law_t<R>;
+            if constexpr (UsesCompaction<Law>) {
+                const auto& L = std::get<R>(lists_);
+                for (std::size_t k = 0; k < L.i.size(); ++k) {
+                    const std::uint32_t i = L.i[k], j = L.j[k];
+                    const Vec2 d =
+                        a_.domain.minimum_image(a_.pebble_position[j] - a_.pebble_position[i]);
+                    const double ri = a_.pebble_radius[i], rj = a_.pebble_radius[j];
+                    const double ov = ri + rj - norm(d);
+                    if (ov > 0.0) {
+                        const double x = Law::compaction_measure(L.params, ov, ri, rj);
+                        sum[i] += x;
+                        sum[j] += x;
+                    }
+                }
+            }
+        });
+    }
+    void fill_compaction(ContactKinematics& kin, std::uint32_t i, std::uint32_t j,
+                         const std::vector<double>& sum) const {
+        if (overlap_budget_.empty() || sum.empty()) return;
+        const auto over = [&](std::uint32_t p) {
+            const double b = overlap_budget_[p];
+            return b < 0.0 ? 0.0 : std::max(0.0, sum[p] - b);
+        };
+        kin.compaction_i = over(i);
+        kin.compaction_j = over(j);
+        kin.overlap_sum_i = sum[i];
+        kin.overlap_sum_j = sum[j];
     }
 
     double effective_mass(std::uint32_t bi, std::uint32_t bj) const {
@@ -821,6 +897,7 @@ private:
                     kin.radius_i = ri;
                     kin.radius_j = rj;
                     kin.thickness = thickness;
+                    if constexpr (UsesCompaction<Law>) fill_compaction(kin, i, j, overlap_sum_);
                     const ContactResponse<State> res = Law::evaluate(P, state[k], kin);
                     new_state[k] = res.state;
                     const Vec2 f = res.tangential_force * tan - res.normal_force * nrm;
@@ -1524,6 +1601,9 @@ private:
     Boundary boundary_;
     Damping damping_;
     typename detail::contact_lists<rules>::type lists_;
+    /// Per pebble: the summed overlap it may have with partners of UsesCompaction laws (< 0:
+    /// no budget); empty: none set. And the sums of the last force pass.
+    std::vector<double> overlap_budget_, overlap_sum_;
     std::array<std::size_t, rule_count> wall_offsets_{};
     std::array<double, phase::max_phases> phase_stiffness_{};
     std::vector<Vec2> pair_force_;                      ///< per pair slot, force on pebble i

@@ -42,6 +42,11 @@ struct ContactKinematics {
     double radius_i = 0.0;            ///< [m]
     double radius_j = 0.0;            ///< [m]; 0 for a wall
     double thickness = 1.0;           ///< out-of-plane thickness t [m]
+    /// For laws that use it (UsesCompaction): how far each pebble's summed overlap measure with
+    /// its partners in such laws exceeds its overlap budget [m], >= 0 (0 without a budget),
+    /// and that sum [m]. Filled for pebble pairs only (walls: 0).
+    double compaction_i = 0.0, compaction_j = 0.0;
+    double overlap_sum_i = 0.0, overlap_sum_j = 0.0;
 };
 
 /// What a law returns. normal_force > 0 pushes the pebbles apart; tangential_force is the force
@@ -99,6 +104,24 @@ concept HasLaneEvaluate = ContactLaw<L> &&
     requires(const typename L::Params& p, const typename L::State& s, const ContactKinematics& k,
              typename L::State& next) {
     { L::evaluate_lane(p, s, k, true, next) } -> std::same_as<LaneResponse>;
+};
+
+/// Optional: damping_ratio(params, effective_mass) -> the ratio of the law's parallel dashpot to
+/// critical on its stiffest path; the critical time step shortens by sqrt(1 + z^2) - z.
+template <class L>
+concept HasDampingRatio = ContactLaw<L> && requires(const typename L::Params& p, double m) {
+    { L::damping_ratio(p, m) } -> std::convertible_to<double>;
+};
+
+/// Optional: a law whose force depends on each pebble's summed overlap (a volume budget, a
+/// many-body term) declares `static constexpr bool uses_compaction = true` and
+/// `compaction_measure(params, overlap, r_i, r_j)`, what one touching contact adds to each of
+/// its pebbles' sums; the engine sums it over the pairs of all such laws before the force pass
+/// and hands each contact ContactKinematics::compaction_i/j and overlap_sum_i/j.
+template <class L>
+concept UsesCompaction = ContactLaw<L> && requires(const typename L::Params& p, double x) {
+    requires L::uses_compaction;
+    { L::compaction_measure(p, x, x, x) } -> std::convertible_to<double>;
 };
 
 /// Reads better than a wall of template errors when a law misses part of the concept.

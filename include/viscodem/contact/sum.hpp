@@ -10,6 +10,7 @@
 //          the instantaneous stiffness a body feels is k_A + k_B; the max would under-estimate it
 //          and let the critical time step through too large.
 #include <algorithm>
+#include <cmath>
 
 #include "viscodem/contact/concepts.hpp"
 #include "viscodem/contact/linear.hpp"
@@ -20,7 +21,8 @@ template <ContactLaw A, ContactLaw B>
 struct Sum {
     using first_law = A;
     using second_law = B;
-
+    /// Either law's many-body compaction reaches both through the same kinematics.
+    static constexpr bool uses_compaction = UsesCompaction<A> || UsesCompaction<B>;
     struct Params {
         typename A::Params first{};
         typename B::Params second{};
@@ -29,6 +31,14 @@ struct Sum {
         typename A::State first{};
         typename B::State second{};
     };
+
+    static double compaction_measure(const Params& p, double overlap, double r_i,
+                                     double r_j) requires(UsesCompaction<A> || UsesCompaction<B>) {
+        if constexpr (UsesCompaction<A>)
+            return A::compaction_measure(p.first, overlap, r_i, r_j);
+        else
+            return B::compaction_measure(p.second, overlap, r_i, r_j);
+    }
 
     static void validate(const Params& p) {
         A::validate(p.first);
@@ -39,6 +49,17 @@ struct Sum {
     }
     static double reach(const Params& p, double r_i, double r_j) {
         return std::max(double(A::reach(p.first, r_i, r_j)), double(B::reach(p.second, r_i, r_j)));
+    }
+
+    /// The two dashpots in parallel against the summed stiffness, c_A + c_B over 2 sqrt(m k):
+    /// without it a Sum's dashpot would be invisible to the critical time step.
+    static double damping_ratio(const Params& p,
+                                double m) requires(HasDampingRatio<A> || HasDampingRatio<B>) {
+        const double ka = A::stiffness(p.first), kb = B::stiffness(p.second);
+        double root_c = 0.0; // c / (2 sqrt(m)) of both dashpots
+        if constexpr (HasDampingRatio<A>) root_c += A::damping_ratio(p.first, m) * std::sqrt(ka);
+        if constexpr (HasDampingRatio<B>) root_c += B::damping_ratio(p.second, m) * std::sqrt(kb);
+        return ka + kb > 0.0 ? root_c / std::sqrt(ka + kb) : 0.0;
     }
 
     static ContactResponse<State> evaluate(const Params& p, const State& s,

@@ -53,6 +53,8 @@ struct SampleData {
     bool rebuild_requested = false;
     std::vector<Vec2> reference, wall_reference;
     std::vector<RuleContacts> rules;
+    /// Simulation::overlap_budgets (empty: none).
+    std::vector<double> overlap_budget;
 };
 
 /// The state of `sim` after its last step.
@@ -70,6 +72,7 @@ SampleData capture(const Sim& sim) {
     d.rebuild_requested = cp.rebuild_requested;
     d.reference = cp.reference;
     d.wall_reference = cp.wall_reference;
+    d.overlap_budget = sim.overlap_budgets();
     d.forces_current = cp.step > 0;
     // Simulation::integrator() is non-const only; this reads a flag and writes nothing.
     if constexpr (requires { const_cast<Sim&>(sim).integrator().primed; })
@@ -161,6 +164,7 @@ void restore(Sim& sim, const SampleData& d) {
     cp.reference = d.reference;
     cp.wall_reference = d.wall_reference;
     cp.rebuild_requested = d.rebuild_requested;
+    sim.set_overlap_budgets(d.overlap_budget);
     sim.restore(cp);
     if constexpr (requires { sim.integrator().primed; }) sim.integrator().primed = d.forces_current;
 }
@@ -168,7 +172,7 @@ void restore(Sim& sim, const SampleData& d) {
 namespace detail {
 
 inline constexpr std::string_view sample_magic = "viscodem-sample";
-inline constexpr int sample_version = 1;
+inline constexpr int sample_version = 2; ///< 2: overlap budgets; version 1 files still read
 
 inline std::uint64_t fnv1a(std::string_view s) {
     std::uint64_t h = 14695981039346656037ull;
@@ -453,6 +457,13 @@ inline void save_sample(const SampleData& d, const std::string& path) {
             w.end_line();
         }
     }
+    w.word("overlap_budgets");
+    w.integer(d.overlap_budget.size());
+    w.end_line();
+    for (double b : d.overlap_budget) {
+        w.real(b);
+        w.end_line();
+    }
     std::string& text = w.text();
     char sum[17];
     const auto r = std::to_chars(sum, sum + 16, detail::fnv1a(text), 16);
@@ -504,9 +515,10 @@ inline SampleData load_sample(const std::string& path) {
     SampleData d;
     Assembly& a = d.assembly;
     rd.keyed_line(detail::sample_magic, 1);
-    if (const auto v = rd.integer(); v != detail::sample_version)
-        rd.fail(detail::concat("format version ", v, " is not the supported version ",
-                               detail::sample_version));
+    const auto version = rd.integer();
+    if (version != 1 && version != std::uint64_t(detail::sample_version))
+        rd.fail(detail::concat("format version ", version, " is not a supported version (1, ",
+                               detail::sample_version, ")"));
     rd.keyed_line("thickness", 1);
     a.thickness = rd.real();
     rd.keyed_line("domain", 6);
@@ -647,6 +659,16 @@ inline SampleData load_sample(const std::string& path) {
             rd.bytes(rc.wall_state.data() + k * rc.state_bytes, rc.state_bytes);
         }
         d.rules.push_back(std::move(rc));
+    }
+    if (version >= 2) {
+        rd.keyed_line("overlap_budgets", 1);
+        const std::size_t nb_budget = rd.integer(index_limit);
+        if (nb_budget != 0 && nb_budget != np)
+            rd.fail(detail::concat(nb_budget, " overlap budgets for ", np, " pebbles"));
+        for (std::size_t p = 0; p < nb_budget; ++p) {
+            rd.data_line("overlap budget", 1);
+            d.overlap_budget.push_back(rd.real());
+        }
     }
     rd.expect_end();
     return d;
