@@ -78,6 +78,12 @@ quick = true
                      "quick = true and the sample.micrograph.crop_._px keys both choose")
   viscodem_bad_study(negative_hold_steps "" "[sample.consolidation]\nhold_steps = -1\n"
                      "sample.consolidation.hold_steps must be in \\[0, 100000000\\], got -1")
+  viscodem_bad_study(bulk_modulus_zero "" "[sample.bitumen]\nbulk_modulus_Pa = 0.0\n"
+                     "sample.bitumen.bulk_modulus_Pa must be > 0, got 0")
+  viscodem_bad_study(film_gap_negative "" "[sample.films]\nmin_gap_m = -1e-7\n"
+                     "sample.films.min_gap_m must be > 0, got -1e-07")
+  viscodem_bad_study(side_walls_unknown "side_walls = \"loose\"" ""
+                     "side_walls: side_walls must be \"fixed\" or \"servo\", got \"loose\"")
   viscodem_bad_study(test_before_prepare "" "" "run the prepare stage first" --stage test)
   viscodem_bad_study(consolidation_not_converged "" "[sample.consolidation]\nmax_steps = 200\n"
                      "consolidation at -30 degC did not converge in 200 steps")

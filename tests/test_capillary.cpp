@@ -400,3 +400,22 @@ TEST_CASE("share_water: the total volume is shared over the touching contacts") 
     CHECK(count_bridges<0>(sim) == 7);
     CHECK_THROWS_AS(share_water<0>(sim, -1.0), input_error);
 }
+
+TEST_CASE("a bridge beside a damped spring leaves the critical time step of the spring alone") {
+    // Sum forwards the spring's damping_ratio hook: without it the dashpot (beta_n = 0.5) was
+    // invisible to the critical step of Sum<Linear, Capillary<>>, 1.62 x that of Linear alone.
+    Assembly a;
+    a.add_disc({.center = {0.0, 0.0}, .radius = 1e-3, .density = 2650.0});
+    a.add_disc({.center = {2e-3, 0.0}, .radius = 1e-3, .density = 2650.0});
+    const Linear::Params spring{.normal_stiffness = 1e6, .normal_damping_ratio = 0.5};
+    const Params bridge{.bridge_volume = 1e-12, .surface_tension = 0.072, .contact_angle_deg = 10};
+    const Simulation<Linear> alone(a, {spring}, {.time_step = 1e-9, .log = nullptr});
+    const Simulation<Sum<Linear, Capillary<>>> wet(a, {{spring, bridge}},
+                                                   {.time_step = 1e-9, .log = nullptr});
+    CHECK(wet.critical_time_step() == doctest::Approx(alone.critical_time_step()).epsilon(1e-12));
+    // The damped step is shorter than the undamped one by sqrt(1 + z^2) - z = 0.618.
+    const Simulation<Linear> undamped(a, {Linear::Params{.normal_stiffness = 1e6}},
+                                      {.time_step = 1e-9, .log = nullptr});
+    CHECK(alone.critical_time_step() ==
+          doctest::Approx(0.618034 * undamped.critical_time_step()).epsilon(1e-5));
+}

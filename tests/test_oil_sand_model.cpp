@@ -242,19 +242,27 @@ TEST_CASE("every rule the quick sample produces has contacts, as its geometry sa
     // Quartz-quartz (dry) contacts need two quartz pebbles of different grains touching: in the
     // SYNTHETIC micrograph every grain is coated by bitumen or water, and the quick crop has none
     // as built (overlaps between grains are also removed by clean_overlaps); consolidation may
-    // squeeze a few together. So: the engine's touching contacts per rule equal an independent
-    // count from the geometry, and every rule but quartz-quartz has some.
+    // squeeze a few together. Water-quartz pairs need a wet and a dry grain pressed together:
+    // since the bitumen keeps its volume (2026-12-19) it keeps them apart at -30 degC (none
+    // there; some at 10 degC, where the films drain). So: the engine's touching contacts per
+    // rule equal an independent count from the geometry, and every rule but quartz-quartz and
+    // water-quartz has some.
     for (double T : {-30.0, 10.0}) {
         CAPTURE(T);
         const ConsolidationResult& r = prepare(T).result;
         const auto geometric = touching_by_geometry(r.state.assembly);
         for (std::size_t k = 0; k < rule::count; ++k) {
-            CAPTURE(rule::names[k]);
+            const std::string rule_name = rule::names[k];
+            CAPTURE(rule_name);
             CHECK(r.contacts_by_rule[k] == geometric[k]);
-            if (k != rule::quartz_quartz) CHECK(r.contacts_by_rule[k] > 0);
+            if (k != rule::quartz_quartz && k != rule::water_quartz)
+                CHECK(r.contacts_by_rule[k] > 0);
         }
-        MESSAGE("T = ", T, " degC: dry quartz-quartz contacts after consolidation: ",
-                r.contacts_by_rule[rule::quartz_quartz]);
+        MESSAGE("T = ", T,
+                " degC: touching quartz-quartz and water-quartz pairs after "
+                "consolidation: ",
+                r.contacts_by_rule[rule::quartz_quartz], ", ",
+                r.contacts_by_rule[rule::water_quartz]);
     }
 }
 

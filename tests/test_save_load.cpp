@@ -274,7 +274,7 @@ TEST_CASE("truncated, corrupt or mismatched sample files are refused with named 
     body = body_of(good);
     body.replace(body.find("rules 2"), 7, "rules 1");
     write_text(path, with_checksum(body));
-    CHECK_THROWS_WITH_AS(load_sample(path), Contains("unexpected line 'rule 1"), input_error);
+    CHECK_THROWS_WITH_AS(load_sample(path), Contains("found 'rule 1"), input_error);
 
     body = body_of(good);
     const auto pebbles = body.find("\npebbles ");
@@ -300,5 +300,38 @@ TEST_CASE("truncated, corrupt or mismatched sample files are refused with named 
     Simulation<Other> other(s.assembly, {TwoStateLaw::Params{}, std::get<1>(law_params)},
                             s.settings);
     CHECK_THROWS_WITH_AS(restore(other, s), Contains("states of 8 bytes"), input_error);
+    std::filesystem::remove(path);
+}
+
+TEST_CASE("overlap budgets survive save and load; a version 1 file reads without them") {
+    Assembly a;
+    a.add_disc({.center = {0.0, 0.0}, .radius = 1e-3, .density = 1000.0});
+    a.add_disc({.center = {1.95e-3, 0.0}, .radius = 1e-3, .density = 1000.0});
+    Simulation<Linear> sim(a, {Linear::Params{.normal_stiffness = 1e6}},
+                           {.time_step = 1e-6, .log = nullptr});
+    sim.set_overlap_budgets({-1.0, 1e-4 / 3.0});
+    const std::string path =
+        (std::filesystem::temp_directory_path() / "viscodem_budgets.vds").string();
+    save_sample(sim, path);
+    const SampleData d = load_sample(path);
+    REQUIRE(d.overlap_budget.size() == 2);
+    CHECK(d.overlap_budget[0] == -1.0);
+    CHECK(d.overlap_budget[1] == 1e-4 / 3.0); // hexadecimal floats: exact
+    Simulation<Linear> next(d.assembly, {Linear::Params{.normal_stiffness = 1e6}}, d.settings);
+    restore(next, d);
+    CHECK(next.overlap_budgets() == sim.overlap_budgets());
+    // The same file as version 1 (no budgets line): read, with none.
+    std::string text;
+    {
+        std::ifstream in(path, std::ios::binary);
+        std::ostringstream s;
+        s << in.rdbuf();
+        text = s.str();
+    }
+    std::string body = text.substr(0, text.rfind("checksum "));
+    body.replace(body.find("viscodem-sample 2"), 17, "viscodem-sample 1");
+    body.erase(body.find("overlap_budgets"));
+    write_text(path, with_checksum(body));
+    CHECK(load_sample(path).overlap_budget.empty());
     std::filesystem::remove(path);
 }

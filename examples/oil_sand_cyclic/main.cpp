@@ -127,6 +127,8 @@ int main(int argc, char** argv) try {
         }
         p.bridge_volume = flagship::read_bridge_volume(dir + "prepared_" + tag(T) + ".toml",
                                                        study.sample_fingerprint);
+        p.bitumen_area_change =
+            flagship::read_bitumen_area_change(dir + "prepared_" + tag(T) + ".toml");
         p.state = load_sample(file);
         prepared[k] = std::move(p);
     });
@@ -152,17 +154,19 @@ int main(int argc, char** argv) try {
             o.vtk_prefix = tag(p.temperature, f);
         }
         const oilsand::CyclicCase c = oilsand::run_cyclic_case(p.state, laws[k / nf], o);
-        rows[k] = {p.temperature, c};
+        rows[k] = {p.temperature, c, p.bitumen_area_change};
         std::lock_guard lock(print);
         std::printf("test %g degC %g Hz: |E*| = %.4g Pa (lsq %.4g), phi = %.2f deg (lsq %.2f), "
                     "mass x%.3g (body max %.3g), dt/dt_crit %.2f, T/Tn %.1f, inertia %.2g, "
                     "energy error %.2g, %zu mass rescalings (mass x%.3g at the end), "
-                    "%zu steps, %.1f s\n",
+                    "bitumen area %+.2f %% (consolidation %+.2f %%), %zu steps, %.1f s\n",
                     p.temperature, f, c.summary.peak_modulus_detrended.mean, c.summary.lsq.modulus,
                     c.summary.peak_phase_deg.mean, c.summary.lsq.phase_deg, c.mass_scaling,
                     c.mass_scaling_max, c.dt_over_dt_crit, c.load_period_over_natural,
                     c.inertia_ratio, c.energy_balance_error, c.mass_rescalings,
-                    c.mass_scaling_final, c.steps, c.wall_seconds);
+                    c.mass_scaling_final,
+                    100.0 * oilsand::relative_change(c.bitumen_area_start, c.bitumen_area_end),
+                    100.0 * p.bitumen_area_change, c.steps, c.wall_seconds);
         std::fflush(stdout);
     });
     const double seconds =

@@ -116,6 +116,16 @@ inline Study read_study(Config& cfg, const std::filesystem::path& base) {
     // Below a few natural periods per load period the platen and the grains' inertia are part
     // of the measured response: not quasi-static.
     c.quasi_static_ratio = cfg.get_in("quasi_static_ratio", c.quasi_static_ratio, 5.0, 1e4);
+    {
+        const std::string side = cfg.get_or<std::string>("side_walls", "fixed");
+        try {
+            c.side_walls = oilsand::parse_side_walls(side);
+        } catch (const input_error& e) {
+            throw input_error(
+                detail::concat(cfg.where(), ": ", cfg.path("side_walls"), ": ", e.what()));
+        }
+    }
+    c.confining_stress = cfg.get_in("confining_stress_Pa", c.confining_stress, 0.0, 1e12);
     c.safety_factor = cfg.get_in("safety_factor", c.safety_factor, 1e-6, 1.0);
     c.mass_scaling = cfg.get_in("mass_scaling", c.mass_scaling, 0.0, 1e6);
     c.platen_mass = cfg.get_in("platen_mass_kg", c.platen_mass, 0.0, 1e30);
@@ -187,7 +197,8 @@ struct Prepared {
     oilsand::ConsolidationResult consolidation; ///< filled when prepared in this run
     SampleData state;
     double bridge_volume = 0.0;
-    bool built = false; ///< the sample was built in this run (fractions below known)
+    double bitumen_area_change = 0.0; ///< as built to consolidated (prepared_<T>C.toml)
+    bool built = false;               ///< the sample was built in this run (fractions below known)
     viscodem::PhaseFractions drawn_fractions, map_fractions, particle_fractions;
     viscodem::PhaseFractions disc_fractions; ///< particles with the films' area left on the discs
     std::size_t water_film_pixels = 0;
@@ -211,7 +222,17 @@ inline void write_prepared(const std::string& path, const oilsand::Consolidation
         << "mean_stress_from_contacts_Pa = " << r.contact_stress_tensor.mean() << "\n"
         << "consolidation_time_s = " << r.consolidation_time << "\n"
         << "creep_strain_over_relaxation_time = " << r.creep_strain << "\n"
-        << "wall_seconds = " << r.wall_seconds << "\n";
+        << "wall_seconds = " << r.wall_seconds << "\n"
+        << "bitumen_area_change_consolidation = "
+        << oilsand::relative_change(r.bitumen_area_built, r.bitumen_area_consolidated) << "\n";
+}
+
+/// The bitumen's area change over consolidation, as the prepare stage recorded it.
+inline double read_bitumen_area_change(const std::string& path) {
+    Config c = Config::load(path);
+    const double v = c.get<double>("bitumen_area_change_consolidation");
+    require_finite(path + ": bitumen_area_change_consolidation", v);
+    return v;
 }
 
 inline double read_bridge_volume(const std::string& path, const std::string& sample_fingerprint) {
@@ -235,6 +256,8 @@ inline double read_bridge_volume(const std::string& path, const std::string& sam
 struct CaseRow {
     double temperature = 0.0;
     oilsand::CyclicCase result;
+    /// The signed relative change of the bitumen's area from as built to consolidated.
+    double bitumen_area_change_consolidation = 0.0;
 };
 
 using oilsand::failed_checks;
@@ -262,7 +285,8 @@ inline void write_summary(const std::string& dir, const std::vector<CaseRow>& ro
     CsvWriter summary(dir + "summary.csv",
                       {"temperature_C", "frequency_Hz", "dynamic_modulus_Pa", "phase_angle_deg",
                        "dynamic_modulus_lsq_Pa", "phase_angle_lsq_deg", "loop_area_J_per_m3",
-                       "dissipated_energy_J_per_m3", "cycles"});
+                       "dissipated_energy_J_per_m3", "cycles", "bitumen_area_change_consolidation",
+                       "bitumen_area_change_test"});
     summary.comment("bitumen parameters fitted to SYNTHETIC DSR data (data/README.md); "
                     "compression positive; peak method on the detrended cycle, lsq = sinusoid "
                     "with drift over cycles after skip; loop area = integral of stress d(strain) "
@@ -346,9 +370,12 @@ inline void write_summary(const std::string& dir, const std::vector<CaseRow>& ro
                       "dissipated_energy_J_per_m3", "strain_increment", "mean_strain"});
     for (const CaseRow& r : rows) {
         const auto& s = r.result.summary;
-        summary.row({r.temperature, r.result.frequency, s.peak_modulus_detrended.mean,
-                     s.peak_phase_deg.mean, s.lsq.modulus, s.lsq.phase_deg, s.work.mean,
-                     oilsand::mean_dissipated_per_cycle(r.result), double(s.cycles.size())});
+        summary.row(
+            {r.temperature, r.result.frequency, s.peak_modulus_detrended.mean,
+             s.peak_phase_deg.mean, s.lsq.modulus, s.lsq.phase_deg, s.work.mean,
+             oilsand::mean_dissipated_per_cycle(r.result), double(s.cycles.size()),
+             r.bitumen_area_change_consolidation,
+             oilsand::relative_change(r.result.bitumen_area_start, r.result.bitumen_area_end)});
         for (const auto& c : s.cycles)
             cycles.row({r.temperature, r.result.frequency, double(c.index),
                         c.peak.modulus_detrended, c.peak.modulus, c.peak.phase_deg, c.lsq.modulus,
@@ -426,10 +453,20 @@ inline void write_report(const std::string& path, const Study& study,
       << " | input (the shipped ones are SYNTHETIC, data/README.md) |\n"
       << "| quartz k_n | " << quartz_stiffness_text(study, prepared) << " | "
       << (m.quartz_normal_stiffness > 0.0
-              ? std::string("config (quartz.normal_stiffness_N_per_m)")
-              : detail::concat("ASSUMED: ", m.quartz_to_bitumen_stiffness,
-                               " x the bitumen-quartz Maxwell spring (at most real E t)"))
+              ? std::string("one value at every temperature: ASSUMED (a tenth of the quartz "
+                            "rod E t), or the config's quartz.normal_stiffness_N_per_m")
+              : std::string("the quartz rod E t at every temperature (E UNCONFIRMED)"))
       << " |\n"
+      << "| bitumen bulk modulus K_b (excluded volume: contacts resist compaction past their "
+         "as-built overlap) | "
+      << m.bitumen_bulk_modulus
+      << " Pa | numerical: a tenth of bitumen's ~2 GPa (ASSUMED, 1-3 GPa of heavy oils and "
+         "binders) |\n"
+      << "| squeeze films between grains meeting through bitumen | "
+      << (m.films ? detail::concat("on: min gap ", m.film_min_gap, " m, cutoff ",
+                                   m.film_cutoff_ratio, " R*; the fitted shear Burgers element")
+                  : std::string("off"))
+      << " | ASSUMED (min gap: roughness of quartz grains) |\n"
       << "| quartz E, Poisson ratio (series spring of bitumen-quartz contacts) | "
       << m.quartz_young_modulus << " Pa, " << m.quartz_poisson_ratio << " | standard, "
       << "UNCONFIRMED (PHYSICS.md 9) |\n"

@@ -116,17 +116,29 @@ public:
         s_.validate();
         require(bool(stress_), "platen stress history must be callable");
     }
+    /// One history per controlled wall, in the order of PlatenSettings::walls (a triaxial test:
+    /// the axial platen cycles while the side platens hold the confining stress).
+    StressPlatens(std::vector<StressHistory> per_wall, PlatenSettings s)
+        : per_wall_(std::move(per_wall)), s_(std::move(s)) {
+        s_.validate();
+        require(per_wall_.size() == s_.walls.size(),
+                detail::concat("platen stress histories: ", per_wall_.size(), " given for ",
+                               s_.walls.size(), " controlled walls"));
+        for (const auto& h : per_wall_) require(bool(h), "platen stress history must be callable");
+        stress_ = per_wall_.front();
+    }
     /// Constant stress [Pa] > 0.
     StressPlatens(double stress, PlatenSettings s)
         : StressPlatens(constant(stress), std::move(s)) {}
 
     void operator()(std::vector<Wall>& walls, const StepInfo& info) {
         if (!checked_) check(walls, info);
-        const double sigma = stress_(info.time);
-        require_finite("platen target stress [Pa]", sigma);
+        const double common = per_wall_.empty() ? stress_(info.time) : 0.0;
         for (std::size_t k = 0; k < walls.size(); ++k)
             if (!controlled_[k]) walls[k].velocity = {};
         for (std::size_t k = 0; k < s_.walls.size(); ++k) {
+            const double sigma = per_wall_.empty() ? common : per_wall_[k](info.time);
+            require_finite("platen target stress [Pa]", sigma);
             Wall& w = walls[s_.walls[k]];
             const Vec2 n = w.normal();
             double v = dot(w.velocity, n);
@@ -153,14 +165,18 @@ public:
     /// The platen mass of controlled wall s_.walls[k] now [kg] (0 before the first step in the
     /// automatic mode).
     double mass(std::size_t k) const { return mass_.empty() ? s_.mass : mass_.at(k); }
-    /// Target stress at time t [Pa].
+    /// Target stress at time t [Pa] (of the first controlled wall).
     double stress(double t) const { return stress_(t); }
     const PlatenSettings& settings() const { return s_; }
     void set_stress(StressHistory stress) {
         require(bool(stress), "platen stress history must be callable");
         stress_ = std::move(stress);
+        per_wall_.clear();
     }
-    void set_stress(double stress) { stress_ = constant(stress); }
+    void set_stress(double stress) {
+        stress_ = constant(stress);
+        per_wall_.clear();
+    }
 
 private:
     static StressHistory constant(double stress) {
@@ -185,6 +201,7 @@ private:
     }
 
     StressHistory stress_;
+    std::vector<StressHistory> per_wall_; ///< empty: stress_ for every controlled wall
     PlatenSettings s_;
     std::vector<double> mass_;
     std::vector<bool> controlled_;
@@ -195,6 +212,17 @@ private:
 inline StressPlatens isotropic_platens(double stress, PlatenSettings s) {
     s.walls = {s.box.bottom, s.box.right, s.box.top, s.box.left};
     return StressPlatens(stress, std::move(s));
+}
+
+/// A biaxial (2D triaxial) test: the top platen (s.box.top) under the haversine, the side
+/// platens (s.box.left, s.box.right) held at the confining stress [Pa], the bottom fixed.
+inline StressPlatens triaxial_platens(const HaversineStress& h, double confining,
+                                      PlatenSettings s) {
+    h.validate();
+    require_positive("triaxial confining stress [Pa]", confining);
+    s.walls = {s.box.top, s.box.left, s.box.right};
+    const StressPlatens::StressHistory side = [confining](double) { return confining; };
+    return StressPlatens(std::vector<StressPlatens::StressHistory>{h, side, side}, std::move(s));
 }
 
 /// Haversine loading of the top platen (s.box.top); every other wall fixed. Give s.damping = 0

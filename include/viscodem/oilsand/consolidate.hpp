@@ -39,6 +39,7 @@
 #include "viscodem/integrate/damping.hpp"
 #include "viscodem/integrate/leapfrog.hpp"
 #include "viscodem/io/sample_file.hpp"
+#include "viscodem/measure/phase_area.hpp"
 #include "viscodem/measure/stress.hpp"
 #include "viscodem/oilsand/model.hpp"
 #include "viscodem/oilsand/sample.hpp"
@@ -156,6 +157,9 @@ struct ConsolidationResult {
     std::size_t shrunk_pebbles = 0;
     double largest_shrink = 0.0; ///< fraction of the radius
     std::size_t burgers_references = 0;
+    std::size_t dry_grain_contacts = 0; ///< grain pairs touching as built: no film
+    /// bitumen_area() as built (before any overlap clean-up) and at the end [m^2].
+    double bitumen_area_built = 0.0, bitumen_area_consolidated = 0.0;
     BoxStress wall_stress;
     double max_wall_stress = 0.0;       ///< overshoot: peak 200-step mean of the loading phase
     double max_wall_stress_later = 0.0; ///< peak 200-step mean after it (rearrangements)
@@ -225,21 +229,35 @@ inline std::pair<std::size_t, double> clean_overlaps(OilSandSample& s) {
     return {n, worst};
 }
 
-/// Every engaged-able Burgers contact takes its present overlap as its stress-free reference.
+/// What the as-built references set: bitumen contacts engaged at their overlap, grain pairs
+/// marked dry.
+struct AsBuiltReferences {
+    std::size_t bitumen = 0;    ///< bitumen contacts engaged stress-free at their overlap
+    std::size_t dry_grains = 0; ///< grain pairs touching as built (gap below the film's minimum)
+};
+
+/// Every bitumen contact that overlaps takes its present overlap as its stress-free reference,
+/// and every bitumen disc its summed overlap as its volume budget (the discs stand for a
+/// continuum: a film carries no force until it is deformed, and it keeps the volume it was built
+/// with). Every grain pair that touches as built (gap below the film's min_gap) is marked dry:
+/// no bitumen between those grains.
 template <class Sim>
-std::size_t set_burgers_references(Sim& sim) {
-    std::size_t n = 0;
+AsBuiltReferences set_as_built_references(Sim& sim) {
+    AsBuiltReferences n;
     const Assembly& a = sim.assembly();
+    const auto overlap_of = [&](const auto& L, std::size_t k) {
+        return a.pebble_radius[L.i[k]] + a.pebble_radius[L.j[k]] -
+               norm(a.pebble_position[L.j[k]] - a.pebble_position[L.i[k]]);
+    };
     const auto engage = [&](auto& L, auto&& burgers_state) {
         for (std::size_t k = 0; k < L.i.size(); ++k) {
-            const double ov = a.pebble_radius[L.i[k]] + a.pebble_radius[L.j[k]] -
-                              norm(a.pebble_position[L.j[k]] - a.pebble_position[L.i[k]]);
+            const double ov = overlap_of(L, k);
             if (ov <= 0.0) continue;
             Burgers::State& s = burgers_state(L.state[k]);
             s = {};
             s.overlap = ov;
             s.engaged = true;
-            ++n;
+            ++n.bitumen;
         }
     };
     const auto plain = [](Burgers::State& s) -> Burgers::State& { return s; };
@@ -247,10 +265,53 @@ std::size_t set_burgers_references(Sim& sim) {
     engage(sim.template contacts_mutable<rule::bitumen_quartz>(), plain);
     engage(sim.template contacts_mutable<rule::bitumen_water>(),
            [](WetBurgers::State& s) -> Burgers::State& { return s.first; });
+    std::vector<double> budget = sim.current_overlap_sums();
+    for (std::size_t p = 0; p < budget.size(); ++p)
+        if (a.pebble_phase[p] != phase::bitumen) budget[p] = -1.0;
+    sim.set_overlap_budgets(std::move(budget));
+    const auto mark_dry = [&](auto& L, double min_gap) {
+        for (std::size_t k = 0; k < L.i.size(); ++k)
+            if (overlap_of(L, k) > -min_gap) {
+                SqueezeFilm::set_dry(L.state[k].second);
+                ++n.dry_grains;
+            }
+    };
+    mark_dry(sim.template contacts_mutable<rule::quartz_quartz>(),
+             sim.template params<rule::quartz_quartz>().second.min_gap);
+    mark_dry(sim.template contacts_mutable<rule::water_water>(),
+             sim.template params<rule::water_water>().second.min_gap);
+    mark_dry(sim.template contacts_mutable<rule::water_quartz>(),
+             sim.template params<rule::water_quartz>().second.min_gap);
     sim.restore(sim.checkpoint());
     return n;
 }
 } // namespace internal
+
+/// Area [m^2] covered by bitumen discs and by no quartz pebble (dry or wet): the room the
+/// bitumen takes, its overlaps with itself and with the grains left out. Counted on a grid of a
+/// twentieth of the smallest bitumen radius over the pebbles' bounding box (phase_area.hpp).
+inline double bitumen_area(const Assembly& a) {
+    double r_min = std::numeric_limits<double>::infinity();
+    Vec2 lo{std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()};
+    Vec2 hi = -1.0 * lo;
+    for (std::size_t p = 0; p < a.pebble_count(); ++p) {
+        const double r = a.pebble_radius[p];
+        if (a.pebble_phase[p] == phase::bitumen) r_min = std::min(r_min, r);
+        lo = {std::min(lo.x, a.pebble_position[p].x - r),
+              std::min(lo.y, a.pebble_position[p].y - r)};
+        hi = {std::max(hi.x, a.pebble_position[p].x + r),
+              std::max(hi.y, a.pebble_position[p].y + r)};
+    }
+    if (!std::isfinite(r_min)) return 0.0;
+    return covered_area(
+        a, lo, hi, r_min / 20.0, [](PhaseId p) { return p == phase::bitumen; },
+        [](PhaseId p) { return p != phase::bitumen; });
+}
+
+/// Signed relative change (after - before) / before; 0 when before is 0.
+inline double relative_change(double before, double after) {
+    return before > 0.0 ? (after - before) / before : 0.0;
+}
 
 /// Touching contacts (overlap > 0) per rule.
 template <class Sim>
@@ -275,7 +336,9 @@ inline void multiply_masses(Assembly& a, double f) {
 /// Runs the consolidation stage of `sim` (any boundary control) and fills `out`.
 template <class Sim>
 void run_consolidation(Sim& sim, const ConsolidationOptions& o, ConsolidationResult& out) {
-    out.burgers_references = set_burgers_references(sim);
+    const AsBuiltReferences refs = set_as_built_references(sim);
+    out.burgers_references = refs.bitumen;
+    out.dry_grain_contacts = refs.dry_grains;
     out.dt_over_dt_crit = out.time_step / sim.critical_time_step();
     // Settled: every wall within tolerance of the target, the box strains changed by at most
     // creep_tolerance over the last tau_R, and the kinetic energy the bodies would have with
@@ -306,11 +369,24 @@ void run_consolidation(Sim& sim, const ConsolidationOptions& o, ConsolidationRes
             out.creep_strain = std::max(std::fabs(now.vertical - back.vertical),
                                         std::fabs(now.horizontal - back.horizontal));
     };
+    // The walls are judged on their stress averaged over the last 200 steps: behind stiff
+    // quartz contacts (9.5e10 N/m) single steps jitter by a percent as pebbles rattle, which is
+    // not the sample being off target.
+    constexpr std::size_t mean_window = 200;
+    std::deque<std::array<double, 4>> recent;
+    std::array<double, 4> recent_sum{};
     const auto settled = [&](const Sim& s) {
         const auto& as = s.assembly();
         const BoxStress w = wall_stresses(as.walls, as.thickness);
-        for (double v : {w.bottom, w.right, w.top, w.left})
-            if (!(std::fabs(v - o.target_stress) <= tol)) return false;
+        const std::array<double, 4> now{w.bottom, w.right, w.top, w.left};
+        recent.push_back(now);
+        for (std::size_t k = 0; k < 4; ++k) recent_sum[k] += now[k];
+        if (recent.size() > mean_window) {
+            for (std::size_t k = 0; k < 4; ++k) recent_sum[k] -= recent.front()[k];
+            recent.pop_front();
+        }
+        for (double sum : recent_sum)
+            if (!(std::fabs(sum / double(recent.size()) - o.target_stress) <= tol)) return false;
         if (o.creep_tolerance > 0.0 && !(out.creep_strain <= o.creep_tolerance)) return false;
         return as.kinetic_energy() / out.mass_scaling_max <= o.kinetic_ratio * s.stored_energy();
     };
@@ -374,6 +450,7 @@ inline ConsolidationResult consolidate(OilSandSample sample, const OilSandParame
     o.validate();
     const auto t0 = std::chrono::steady_clock::now();
     ConsolidationResult out;
+    out.bitumen_area_built = bitumen_area(sample.assembly);
     std::tie(out.shrunk_pebbles, out.largest_shrink) = internal::clean_overlaps(sample);
     Assembly a = std::move(sample.assembly);
     a.walls.clear();
@@ -429,6 +506,7 @@ inline ConsolidationResult consolidate(OilSandSample sample, const OilSandParame
             as.body_inv_inertia[b] = 1.0 / true_inertia[b];
         }
         for (auto& w : as.walls) w.velocity = {};
+        out.bitumen_area_consolidated = bitumen_area(as);
         out.test_time_step = o.safety_factor * sim.critical_time_step();
         out.state = capture(sim);
         out.state.settings.time_step = out.test_time_step;

@@ -51,6 +51,18 @@ namespace viscodem::oilsand {
 /// (boundary/platen.hpp), no body damping.
 using CyclicSim = Simulation<OilSandLaws, Leapfrog, StressPlatens, NoDamping>;
 
+/// The side walls during the test.
+enum class SideWalls {
+    fixed, ///< held in place (the paper's test): lateral strain 0, a confined compression
+    servo  ///< platens held at the confining stress, as in a triaxial (biaxial) test
+};
+
+inline SideWalls parse_side_walls(const std::string& s) {
+    if (s == "fixed") return SideWalls::fixed;
+    if (s == "servo") return SideWalls::servo;
+    throw input_error(detail::concat("side_walls must be \"fixed\" or \"servo\", got \"", s, "\""));
+}
+
 struct CyclicOptions {
     double frequency = 10.0;     ///< f [Hz]
     double seating_stress = 1e5; ///< sigma between pulses [Pa] (absolute; default: consolidation)
@@ -58,6 +70,9 @@ struct CyclicOptions {
     /// depends on the sample and its temperature: failed_checks flags a strain second harmonic
     /// of 3 % or more (the study's defaults: 25 kPa at -30 degC, 10 kPa at 10 degC).
     double amplitude = 5e4;
+    SideWalls side_walls = SideWalls::fixed;
+    /// With side_walls = servo: the side platens' stress [Pa]; 0: the seating stress.
+    double confining_stress = 0.0;
     std::size_t cycles = 4;      ///< load cycles
     std::size_t skip_cycles = 1; ///< leading cycles left out of the means
     std::size_t samples_per_cycle = 200;
@@ -81,6 +96,9 @@ struct CyclicOptions {
         require_positive("frequency_Hz", frequency);
         require_non_negative("seating_stress_Pa", seating_stress);
         require_positive("amplitude_stress_Pa", amplitude);
+        require_non_negative("confining_stress_Pa", confining_stress);
+        require(side_walls != SideWalls::servo || confining_stress > 0.0 || seating_stress > 0.0,
+                "side_walls = \"servo\" needs a confining (or seating) stress above 0");
         require(cycles >= 2, detail::concat("cycles must be >= 2, got ", cycles));
         require(skip_cycles < cycles,
                 detail::concat("skip_cycles must be < cycles (", cycles, "), got ", skip_cycles));
@@ -130,46 +148,80 @@ struct CyclicCase {
     double energy_balance_error = 0.0; ///< |W - (dE + D + rescaling loss)| / W
     std::size_t steps = 0;
     double wall_seconds = 0.0;
+    /// bitumen_area() (consolidate.hpp) at the start and the end of the test [m^2].
+    double bitumen_area_start = 0.0, bitumen_area_end = 0.0;
 };
 
 namespace internal {
+/// A contact as the network solve sees it.
+struct SpringSite {
+    double overlap = 0.0;                  ///< [m] (< 0: a gap)
+    double radius_i = 0.0, radius_j = 0.0; ///< [m]; radius_j 0 against a wall
+    double thickness = 1.0;                ///< [m]
+    bool carries = false;                  ///< touching, or bonded across a gap (force on it)
+    bool budgeted = false; ///< a pebble of the pair keeps its volume (an overlap budget)
+};
+
 /// The springs each law puts into the network solve at angular frequency omega [rad/s]: Burgers
 /// elements their dynamic stiffness |K*(omega)| (the instantaneous Maxwell spring overstates a
-/// cold bitumen contact at the load), linear laws k_n and k_t (sticking), a water bridge none
-/// (its force follows the gap slowly: a small stiffness beside the contact springs).
+/// cold bitumen contact at the load), linear laws k_n and k_t (sticking), the bitumen's bulk
+/// spring wherever the contact carries (it errs high where a contact is not compacted past its
+/// reference), a squeeze film its element's |K*(omega)| at the contact's gap, a water bridge
+/// none (its force follows the gap slowly: a small stiffness beside the contact springs).
 template <class Law>
-ContactSprings law_springs(const typename Law::Params& p, double omega) {
+ContactSprings law_springs(const typename Law::Params& p, double omega, const SpringSite& c) {
     if constexpr (std::is_same_v<Law, Linear>) {
-        return {p.normal_stiffness, p.tangential_stiffness};
+        return c.carries && c.overlap >= 0.0
+                   ? ContactSprings{p.normal_stiffness, p.tangential_stiffness}
+                   : ContactSprings{};
     } else if constexpr (std::is_same_v<Law, Burgers>) {
-        return {burgers::dynamic_modulus(p.normal, omega),
-                burgers::dynamic_modulus(p.shear, omega)};
+        return c.carries ? ContactSprings{burgers::dynamic_modulus(p.normal, omega),
+                                          burgers::dynamic_modulus(p.shear, omega)}
+                         : ContactSprings{};
+    } else if constexpr (std::is_same_v<Law, BitumenBurgers>) {
+        ContactSprings k = law_springs<Burgers>(p.inner, omega, c);
+        if (c.carries && c.budgeted && c.overlap >= 0.0) k.normal += p.bulk_stiffness;
+        return k;
+    } else if constexpr (std::is_same_v<Law, SqueezeFilm>) {
+        if (!p.enabled || !(-c.overlap < SqueezeFilm::reach(p, c.radius_i, c.radius_j))) return {};
+        const double rs = SqueezeFilm::reduced_radius(c.radius_i, c.radius_j);
+        const BurgersElement e =
+            SqueezeFilm::element(p, rs, std::max(-c.overlap, p.min_gap), c.thickness);
+        return {burgers::dynamic_modulus(e, omega), 0.0};
     } else if constexpr (std::is_same_v<Law, Capillary<>>) {
         return {};
     } else {
-        const ContactSprings a = law_springs<typename Law::first_law>(p.first, omega);
-        const ContactSprings b = law_springs<typename Law::second_law>(p.second, omega);
+        const ContactSprings a = law_springs<typename Law::first_law>(p.first, omega, c);
+        const ContactSprings b = law_springs<typename Law::second_law>(p.second, omega, c);
         return {a.normal + b.normal, a.tangential + b.tangential};
     }
 }
 
 /// Axial stiffness of the sample's contact network against the top wall at the load's angular
-/// frequency [N/m]: contacts in touch, and Burgers contacts that carry force across a gap (the
-/// bonds; a water bridge on a bitumen-water contact counts too, a small over-estimate).
+/// frequency [N/m]: contacts in touch, Burgers contacts that carry force across a gap (the
+/// bonds; a water bridge on a bitumen-water contact counts too, a small over-estimate), and
+/// grain pairs within reach of their squeeze film.
 template <class Sim>
 double axial_network_stiffness(const Sim& sim, const LawParameters& laws, double omega,
                                const BoxWalls& walls) {
-    std::array<ContactSprings, rule::count> k{};
-    for_each_rule_index([&](auto r) {
-        constexpr std::size_t R = decltype(r)::value;
-        using Law = typename std::tuple_element_t<R, OilSandLaws::rules>::law;
-        k[R] = law_springs<Law>(std::get<R>(laws), omega);
-    });
+    const Assembly& a = sim.assembly();
     return wall_network_stiffness(sim, walls.top, [&](const ContactView& c) {
         const bool bonded =
             std::find(rule::binder.begin(), rule::binder.end(), c.rule) != rule::binder.end() &&
             (c.force_on_i.x != 0.0 || c.force_on_i.y != 0.0);
-        return c.overlap >= 0.0 || bonded ? k[c.rule] : ContactSprings{};
+        const auto& budget = sim.overlap_budgets();
+        const bool budgeted =
+            !budget.empty() && !c.is_wall && (budget[c.i] >= 0.0 || budget[c.j] >= 0.0);
+        const SpringSite site{
+            c.overlap,   a.pebble_radius[c.i],       c.is_wall ? 0.0 : a.pebble_radius[c.j],
+            a.thickness, c.overlap >= 0.0 || bonded, budgeted};
+        ContactSprings k{};
+        for_each_rule_index([&](auto r) {
+            constexpr std::size_t R = decltype(r)::value;
+            using Law = typename std::tuple_element_t<R, OilSandLaws::rules>::law;
+            if (R == c.rule) k = law_springs<Law>(std::get<R>(laws), omega, site);
+        });
+        return k;
     });
 }
 
@@ -183,6 +235,7 @@ inline CyclicCase run_cyclic_case(const SampleData& prepared, const LawParameter
     CyclicCase out;
     out.frequency = o.frequency;
     out.amplitude = o.amplitude;
+    out.bitumen_area_start = bitumen_area(prepared.assembly);
     const double period = 1.0 / o.frequency;
     const BoxWalls walls{};
     const BoxGeometry box0 = box_geometry(prepared.assembly.walls, walls);
@@ -284,13 +337,18 @@ inline CyclicCase run_cyclic_case(const SampleData& prepared, const LawParameter
     out.platen_mass = o.platen_mass > 0.0 ? o.platen_mass
                                           : std::max(0.1 * sample_mass,
                                                      6.0 * out.time_step * out.time_step * wall_k);
-    CyclicSim sim(scaled, laws, settings, {},
-                  haversine_platens({.seating_stress = o.seating_stress,
-                                     .amplitude = o.amplitude,
-                                     .frequency = o.frequency,
-                                     .start_time = t0},
-                                    {.mass = out.platen_mass, .box = walls}),
-                  {});
+    const HaversineStress load{.seating_stress = o.seating_stress,
+                               .amplitude = o.amplitude,
+                               .frequency = o.frequency,
+                               .start_time = t0};
+    const PlatenSettings platens{.mass = out.platen_mass, .box = walls};
+    CyclicSim sim(
+        scaled, laws, settings, {},
+        o.side_walls == SideWalls::servo
+            ? triaxial_platens(
+                  load, o.confining_stress > 0.0 ? o.confining_stress : o.seating_stress, platens)
+            : haversine_platens(load, platens),
+        {});
     restore(sim, prepared);
     // Through the simulation, so that the contacts' dashpots see the scaled masses (written into
     // the assembly after restore, the pairs kept the true masses' effective masses until a
@@ -391,6 +449,7 @@ inline CyclicCase run_cyclic_case(const SampleData& prepared, const LawParameter
         if (vtk && k > samples - o.samples_per_cycle && k % vtk_every == 0) vtk->write(sim);
     }
 
+    out.bitumen_area_end = bitumen_area(sim.assembly());
     out.platen_work = platen_work() - w_start;
     out.stored_change = energy_now() - e_start;
     out.dissipated = sim.energy_ledger().contact_dissipation - d_start;

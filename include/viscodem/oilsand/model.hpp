@@ -6,13 +6,19 @@
 //   quartz   clump pebbles (dry);
 //   water    clump pebbles (quartz) wetted by a water region: they keep the quartz density. Only
 //            quartz pebbles are ever marked water, never bitumen discs, so that
-//              quartz-quartz, water-quartz, water-water   linear (+ bridge where wet),
-//              bitumen-bitumen, bitumen-quartz           Burgers,
-//              bitumen-water (= wet quartz)              Burgers + bridge
+//              quartz-quartz, water-quartz, water-water   linear + squeeze film (+ bridge where
+//              wet), bitumen-bitumen, bitumen-quartz           Burgers + bulk (excluded volume),
+//              bitumen-water (= wet quartz)              Burgers + bulk + bridge
 //            hold exactly: a wet bitumen disc would meet quartz through the water-quartz rule
 //            (linear) and bitumen through the bitumen-water rule (a bridge inside bitumen);
 //   bitumen  bitumen discs;
 //   wall     walls (linear, frictionless).
+//
+// Warm bitumen is a fluid in shear and nearly incompressible: each disc resists compaction past
+// its as-built summed overlap with the bitumen's bulk stiffness (contact/excluded_volume.hpp),
+// and
+// grains that approach through bitumen meet a squeeze film of the calibrated bitumen
+// (contact/squeeze_film.hpp). Grain pairs that touch dry as built carry no film (linear only).
 //
 //   auto cal = oilsand::calibrate_bitumen(p);            // SYNTHETIC DSR data (data/README.md)
 //   auto laws = oilsand::law_parameters(p, cal, bridge_volume);
@@ -29,7 +35,9 @@
 #include "viscodem/contact/burgers.hpp"
 #include "viscodem/contact/by_phase.hpp"
 #include "viscodem/contact/capillary.hpp"
+#include "viscodem/contact/excluded_volume.hpp"
 #include "viscodem/contact/linear.hpp"
+#include "viscodem/contact/squeeze_film.hpp"
 #include "viscodem/contact/sum.hpp"
 #include "viscodem/core/error.hpp"
 #include "viscodem/core/phase.hpp"
@@ -37,13 +45,21 @@
 namespace viscodem::oilsand {
 
 using WetLinear = Sum<Linear, Capillary<>>;
-using WetBurgers = Sum<Burgers, Capillary<>>;
+/// Bitumen contacts: Burgers in shear and in normal flow; each bitumen disc resists losing volume
+/// (its summed overlap growing past its as-built one) with the bitumen's bulk stiffness.
+using BitumenBurgers = ExcludedVolume<Burgers>;
+using WetBurgers = Sum<BitumenBurgers, Capillary<>>;
+/// Grain contacts: the linear spring where the surfaces touch, and a bitumen squeeze film where
+/// they approach through bitumen (not on pairs that touch dry as built).
+using FilmLinear = Sum<Linear, SqueezeFilm>;
+using WetFilmLinear = Sum<WetLinear, SqueezeFilm>;
 
 using OilSandLaws =
-    ByPhase<Rule<phase::quartz, phase::quartz, Linear>, Rule<phase::water, phase::water, WetLinear>,
-            Rule<phase::water, phase::quartz, WetLinear>,
-            Rule<phase::bitumen, phase::bitumen, Burgers>,
-            Rule<phase::bitumen, phase::quartz, Burgers>,
+    ByPhase<Rule<phase::quartz, phase::quartz, FilmLinear>,
+            Rule<phase::water, phase::water, WetFilmLinear>,
+            Rule<phase::water, phase::quartz, WetFilmLinear>,
+            Rule<phase::bitumen, phase::bitumen, BitumenBurgers>,
+            Rule<phase::bitumen, phase::quartz, BitumenBurgers>,
             Rule<phase::bitumen, phase::water, WetBurgers>, Rule<phase::any, phase::wall, Linear>>;
 using LawParameters = OilSandLaws::params_type;
 
@@ -52,12 +68,12 @@ namespace rule {
 inline constexpr std::size_t quartz_quartz = 0, water_water = 1, water_quartz = 2,
                              bitumen_bitumen = 3, bitumen_quartz = 4, bitumen_water = 5, wall = 6;
 inline constexpr std::size_t count = OilSandLaws::size;
-inline constexpr std::array<const char*, count> names{"quartz-quartz linear",
-                                                      "water-water linear+bridge",
-                                                      "water-quartz linear+bridge",
-                                                      "bitumen-bitumen burgers",
-                                                      "bitumen-quartz burgers",
-                                                      "bitumen-water burgers+bridge",
+inline constexpr std::array<const char*, count> names{"quartz-quartz linear+film",
+                                                      "water-water linear+bridge+film",
+                                                      "water-quartz linear+bridge+film",
+                                                      "bitumen-bitumen burgers+bulk",
+                                                      "bitumen-quartz burgers+bulk",
+                                                      "bitumen-water burgers+bulk+bridge",
                                                       "wall linear"};
 /// The same as identifiers (CSV column prefixes).
 inline constexpr std::array<const char*, count> keys{
@@ -78,17 +94,16 @@ static_assert(rule::count == 7);
 struct OilSandParameters {
     double temperature_C = 10.0; ///< input; must lie inside the DSR data's range
 
-    // Quartz-quartz (linear, PHYSICS.md 8.2).
-    /// k_n [N/m]: ASSUMED. 0 (the default): quartz_to_bitumen_stiffness times the bitumen-quartz
-    /// normal Maxwell spring at the run's temperature, at most real quartz E t (9.5e10 N/m,
-    /// UNCONFIRMED E = 95 GPa): PHYSICS.md 8.5 advises K_quartz 10-100 x K_bitumen, and a fixed
-    /// value is either far too soft when cold or far too stiff (a tiny time step, a stiffness
-    /// contrast of thousands) when warm with the soft synthetic bitumen.
-    double quartz_normal_stiffness = 0.0;
-    double quartz_to_bitumen_stiffness = 100.0; ///< ASSUMED, see above
-    double quartz_stiffness_ratio = 1.5;        ///< kappa = k_n / k_t [-]: ASSUMED (1.5-2.5)
-    double quartz_friction = 0.5;               ///< mu [-]: ASSUMED
-    double quartz_damping_ratio = 0.1;          ///< normal dashpot beta_n [-]: ASSUMED (0.05-0.2)
+    // Quartz-quartz (linear).
+    /// k_n [N/m]: one value at every temperature, ASSUMED 1e10 N/m, a tenth of the quartz rod
+    /// E t (9.5e10 N/m with the UNCONFIRMED E = 95 GPa; 0 selects E t): 12-6000 x the
+    /// bitumen's contact springs from -30 to 10 degC, so the grains are rigid against the
+    /// binder at every temperature, at a third of the steps E t costs (docs/oil-sand.md,
+    /// "Quartz is quartz", measures what E t changes).
+    double quartz_normal_stiffness = 1e10;
+    double quartz_stiffness_ratio = 1.5; ///< kappa = k_n / k_t [-]: ASSUMED (1.5-2.5)
+    double quartz_friction = 0.5;        ///< mu [-]: ASSUMED
+    double quartz_damping_ratio = 0.1;   ///< normal dashpot beta_n [-]: ASSUMED (0.05-0.2)
     /// Walls: linear, frictionless, k_n [N/m]; 0 takes the quartz k_n (ASSUMED).
     double wall_normal_stiffness = 0.0;
     double wall_damping_ratio = 0.1; ///< ASSUMED, as quartz
@@ -106,6 +121,23 @@ struct OilSandParameters {
     double bond_gap_ratio = 0.1;
     double bitumen_disc_radius = 28e-6; ///< largest bitumen disc [m] (7 px of the micrograph)
     BurgersScheme burgers_scheme = BurgersScheme::central;
+    /// K_b [Pa]: the bulk modulus the bitumen discs keep their volume with, 0.2 GPa: a tenth
+    /// of bitumen's own (about 2 GPa, ASSUMED / UNCONFIRMED: the 1-3 GPa of heavy hydrocarbon
+    /// liquids and asphalt binders), a numerical choice. It holds the volume within 0.05 % at
+    /// 100 kPa and is still 200-2000 x the warm bitumen's shear modulus; the real 2 GPa makes
+    /// the discs so heavy under the per-body mass scaling that the 10 degC cases ring
+    /// (inertia ratio 0.2-0.3, docs/oil-sand.md, "Bitumen keeps its volume"). Each disc keeps
+    /// its as-built summed overlap with a bulk spring K_b t / (6 sqrt 3)
+    /// (contact/excluded_volume.hpp).
+    double bitumen_bulk_modulus = 2e8;
+    /// Squeeze films between grains that meet through bitumen (contact/squeeze_film.hpp).
+    bool films = true;
+    /// h_min [m]: the film's smallest thickness, the roughness of quartz grain surfaces:
+    /// ASSUMED 0.5 um (of order 0.1-1 um).
+    double film_min_gap = 0.5e-6;
+    /// The film acts for gaps below this x R* [-]: ASSUMED 0.25 (where the thin-film force has
+    /// fallen to 1/8 of its value at 0.1 R*).
+    double film_cutoff_ratio = 0.25;
 
     // Water bridges (Willett, PHYSICS.md 7).
     double surface_tension = 0.0728; ///< gamma [N/m] at 20 degC: standard
@@ -127,9 +159,7 @@ struct OilSandParameters {
 
     void validate() const {
         require_finite("temperature_C [degC]", temperature_C);
-        require_non_negative("quartz normal_stiffness [N/m] (0: automatic)",
-                             quartz_normal_stiffness);
-        require_positive("quartz to_bitumen_stiffness ratio", quartz_to_bitumen_stiffness);
+        require_non_negative("quartz normal_stiffness [N/m] (0: E t)", quartz_normal_stiffness);
         require_positive("quartz stiffness_ratio k_n/k_t", quartz_stiffness_ratio);
         require_non_negative("quartz friction", quartz_friction);
         require_in_range("quartz damping_ratio", quartz_damping_ratio, 0.0, 1.0);
@@ -144,6 +174,9 @@ struct OilSandParameters {
         require_non_negative("bitumen friction", bitumen_friction);
         require_non_negative("bitumen bond_gap_ratio", bond_gap_ratio);
         require_positive("bitumen_disc_radius [m]", bitumen_disc_radius);
+        require_positive("bitumen bulk_modulus_Pa", bitumen_bulk_modulus);
+        require_positive("films min_gap_m", film_min_gap);
+        require_positive("films cutoff_ratio", film_cutoff_ratio);
         require_positive("water surface_tension [N/m]", surface_tension);
         require_in_range("water contact_angle_deg", contact_angle_deg, 0.0, 90.0);
         require_positive("water bridge_depth [m]", bridge_depth);
@@ -182,13 +215,12 @@ inline BitumenCalibration calibrate_bitumen(const OilSandParameters& p) {
     return c;
 }
 
-/// The parameters with the automatic quartz stiffness (quartz_normal_stiffness = 0) resolved
-/// against the bitumen at this temperature.
-inline OilSandParameters resolved(OilSandParameters p, const BitumenCalibration& c) {
+/// The parameters with quartz_normal_stiffness = 0 resolved to the quartz rod E t. The
+/// calibration is not needed for it (the quartz no longer follows the bitumen); the argument
+/// stays so that every caller resolves the parameters the same way.
+inline OilSandParameters resolved(OilSandParameters p, const BitumenCalibration&) {
     if (p.quartz_normal_stiffness == 0.0)
-        p.quartz_normal_stiffness = std::min(p.quartz_to_bitumen_stiffness *
-                                                 c.contacts.bitumen_quartz.normal.maxwell_stiffness,
-                                             p.quartz_young_modulus * p.thickness);
+        p.quartz_normal_stiffness = p.quartz_young_modulus * p.thickness;
     return p;
 }
 
@@ -218,9 +250,19 @@ inline LawParameters law_parameters(const OilSandParameters& given, const Bitume
         b.scheme = p.burgers_scheme;
         return b;
     };
-    const Burgers::Params bb = burgers(c.contacts.bitumen_bitumen);
-    const Burgers::Params bq = burgers(c.contacts.bitumen_quartz);
-    return {quartz, WetLinear::Params{quartz, bridge}, WetLinear::Params{quartz, bridge}, bb, bq,
+    const double bulk = BitumenBurgers::bulk_stiffness_for(p.bitumen_bulk_modulus, p.thickness);
+    const BitumenBurgers::Params bb{burgers(c.contacts.bitumen_bitumen), bulk};
+    const BitumenBurgers::Params bq{burgers(c.contacts.bitumen_quartz), bulk};
+    // The film: the bitumen's own shear Burgers fit, scaled by the gap (squeeze_film.hpp), in
+    // series with the quartz contact spring; films = false leaves the grain contacts linear.
+    const SqueezeFilm::Params film{.material = c.fit.shear,
+                                   .min_gap = p.film_min_gap,
+                                   .cutoff_ratio = p.film_cutoff_ratio,
+                                   .series_stiffness = p.quartz_normal_stiffness,
+                                   .enabled = p.films};
+    return {FilmLinear::Params{quartz, film},
+            WetFilmLinear::Params{WetLinear::Params{quartz, bridge}, film},
+            WetFilmLinear::Params{WetLinear::Params{quartz, bridge}, film}, bb, bq,
             // A wet pebble is quartz: bitumen meets it through the bitumen-quartz element.
             WetBurgers::Params{bq, bridge}, wall};
 }
@@ -228,8 +270,8 @@ inline LawParameters law_parameters(const OilSandParameters& given, const Bitume
 /// Sets the bridge volume of every wet rule.
 inline void set_bridge_volume(LawParameters& laws, double volume) {
     require_positive("capillary bridge_volume [m^3]", volume);
-    std::get<rule::water_water>(laws).second.bridge_volume = volume;
-    std::get<rule::water_quartz>(laws).second.bridge_volume = volume;
+    std::get<rule::water_water>(laws).first.second.bridge_volume = volume;
+    std::get<rule::water_quartz>(laws).first.second.bridge_volume = volume;
     std::get<rule::bitumen_water>(laws).second.bridge_volume = volume;
 }
 

@@ -61,8 +61,6 @@ inline RunConfig read_run_config(Config& cfg, const std::filesystem::path& base)
     m.quartz_normal_stiffness =
         q.get_in("normal_stiffness_N_per_m", m.quartz_normal_stiffness, 0.0, 1e16);
     m.quartz_stiffness_ratio = q.get_positive("stiffness_ratio", m.quartz_stiffness_ratio);
-    m.quartz_to_bitumen_stiffness =
-        q.get_positive("to_bitumen_stiffness_ratio", m.quartz_to_bitumen_stiffness);
     m.quartz_friction = q.get_in("friction", m.quartz_friction, 0.0, 10.0);
     m.quartz_damping_ratio = q.get_in("damping_ratio", m.quartz_damping_ratio, 0.0, 1.0);
     m.quartz_density = q.get_positive("density_kg_per_m3", m.quartz_density);
@@ -93,6 +91,11 @@ inline RunConfig read_run_config(Config& cfg, const std::filesystem::path& base)
     m.bitumen_friction = b.get_in("friction", m.bitumen_friction, 0.0, 10.0);
     m.bond_gap_ratio = b.get_in("bond_gap_ratio", m.bond_gap_ratio, 0.0, 10.0);
     m.bitumen_density = b.get_positive("density_kg_per_m3", m.bitumen_density);
+    m.bitumen_bulk_modulus = b.get_positive("bulk_modulus_Pa", m.bitumen_bulk_modulus);
+    auto& fi = cfg.table("films");
+    m.films = fi.get_or("enabled", m.films);
+    m.film_min_gap = fi.get_positive("min_gap_m", m.film_min_gap);
+    m.film_cutoff_ratio = fi.get_in("cutoff_ratio", m.film_cutoff_ratio, 1e-6, 1.0);
     const std::string scheme = b.get_or<std::string>("scheme", "central");
     if (scheme != "central" && scheme != "exact")
         throw input_error(detail::concat(cfg.where(), ": ", b.path("scheme"),
