@@ -235,3 +235,33 @@ TEST_CASE("bad platen settings are refused with named errors") {
     CHECK_THROWS_WITH_AS(twice(walls, StepInfo{0.0, 1e-6, 1.0, 0}),
                          Contains("platen wall 1 is listed twice"), input_error);
 }
+
+TEST_CASE("triaxial platens: the top cycles, the sides hold the confining stress") {
+    // An empty box (no contacts): each platen accelerates under its own target alone, so one
+    // step gives v = dt sigma L t / m along its normal, with the top's haversine (at t = 0 its
+    // seating stress) and the sides' confining stress.
+    std::vector<Wall> walls;
+    {
+        Assembly a;
+        a.add_box_walls({0.0, 0.0}, {2.0, 1.0});
+        walls = a.walls;
+    }
+    const BoxWalls box{};
+    const double dt = 1e-3, m = 2.0;
+    StressPlatens p = triaxial_platens({.seating_stress = 3e3, .amplitude = 1e3, .frequency = 1.0},
+                                       5e3, {.mass = m, .box = box, .keep_box_closed = false});
+    p(walls, StepInfo{0.0, dt, 1.0, 0});
+    CHECK(dot(walls[box.top].velocity, walls[box.top].normal()) ==
+          doctest::Approx(dt * 3e3 * 2.0 / m));
+    CHECK(dot(walls[box.left].velocity, walls[box.left].normal()) ==
+          doctest::Approx(dt * 5e3 * 1.0 / m));
+    CHECK(dot(walls[box.right].velocity, walls[box.right].normal()) ==
+          doctest::Approx(dt * 5e3 * 1.0 / m));
+    CHECK(walls[box.bottom].velocity == Vec2{});
+    CHECK_THROWS_WITH_AS(triaxial_platens({.amplitude = 1e3, .frequency = 1.0}, 0.0, {.mass = m}),
+                         doctest::Contains("triaxial confining stress [Pa]"), input_error);
+    CHECK_THROWS_WITH_AS(
+        StressPlatens(std::vector<StressPlatens::StressHistory>{[](double) { return 1.0; }},
+                      {.mass = m, .walls = {0, 1}}),
+        doctest::Contains("1 given for 2 controlled walls"), input_error);
+}
