@@ -21,7 +21,7 @@ using namespace viscodem;
 
 namespace {
 using Bitumen = ExcludedVolume<Burgers>;
-// PHYSICS.md 1.4's verification element (contact level, N/m and N s/m).
+// The verification element of docs/burgers.md (contact level, N/m and N s/m).
 constexpr BurgersElement ref{1e6, 5e5, 4e5, 2e4};
 constexpr double bulk = 5e5;
 
