@@ -18,12 +18,13 @@ using namespace viscodem;
 namespace {
 using PeerSim = Simulation<Linear, VelocityVerlet>;
 
-// The peer start states (jammed packings) when shared/bench/peers/work is beside the checkout
-// (or VISCODEM_PEER_WORK names it); otherwise a jittered lattice of the same discs.
+// The peer start states (jammed packings) when benchmarks/peers/prepare.sh has made
+// benchmarks/peers/work (or VISCODEM_PEER_WORK names it); otherwise a jittered lattice of the
+// same discs.
 Assembly start_state(std::size_t n) {
     const char* env = std::getenv("VISCODEM_PEER_WORK");
     const std::string dir =
-        env ? env : std::string(VISCODEM_SOURCE_DIR) + "/../shared/bench/peers/work";
+        env ? env : std::string(VISCODEM_SOURCE_DIR) + "/benchmarks/peers/work";
     const std::string file = dir + "/init_" + std::to_string(n) + ".txt";
     Assembly a = std::ifstream(file).good() ? peer::read_init(file) : peer::lattice(n);
     a.sort_spatially(2.0 * 0.6e-3 + peer::skin);

@@ -34,7 +34,7 @@
 // contacts sees up to about k_b n (n + 1) when it is pressed from one side (its own budget and
 // its partners'), and the engine sums the law's stiffness over the disc's contacts, so this
 // bounds discs of up to 11 contacts (a bitumen disc among small quartz pebbles can have that
-// many; with 6 k_b the quick sample's consolidation rang at dt = 0.3 dt_crit and settled at 0.1).
+// many).
 //
 // A contact enters S_p through phi(overlap), not the overlap itself: phi(d) = d^2 / (2 d_s) up
 // to d_s = onset_ratio R*, d - d_s / 2 beyond (R* the pair's reduced radius). With the overlap
