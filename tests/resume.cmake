@@ -27,5 +27,6 @@ endif()
 
 # A law whose State lists no fields runs, but saving it stops the build with one sentence.
 if(COMMAND viscodem_compile_fail)
-  viscodem_compile_fail(law_without_serialize "needs the contact law's State to list its fields")
+  viscodem_compile_fail(law_without_serialize
+    "static assertion failed: saving or restoring contacts .* needs the contact law.s State to list its fields")
 endif()

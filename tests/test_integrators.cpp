@@ -6,7 +6,10 @@
 
 #include <cmath>
 #include <numbers>
+#include <type_traits>
 
+#include "viscodem/boundary/platen.hpp"
+#include "viscodem/boundary/servo.hpp"
 #include "viscodem/contact/linear.hpp"
 #include "viscodem/integrate/leapfrog.hpp"
 #include "viscodem/integrate/odeint.hpp"
@@ -60,4 +63,35 @@ TEST_CASE("the three integrators agree within their error on the same problem") 
     CHECK(lf < 2e-3);
     CHECK(vv < 2e-3);
     CHECK(rk < 1e-6);
+}
+
+// What the policy concepts say of the library's own policies (integrate/integrator_policy.hpp,
+// boundary/boundary_policy.hpp), where a later edit could silently change it.
+static_assert(MultiStageIntegrator<Odeint<>>);
+static_assert(!MultiStageIntegrator<Leapfrog> && !MultiStageIntegrator<VelocityVerlet>);
+static_assert(ReusesBodyForces<VelocityVerlet> && !ReusesBodyForces<Leapfrog>);
+static_assert(!ReusesBodyForces<Odeint<>>);
+static_assert(SelfIntegratingBoundary<StressPlatens>);
+static_assert(!SelfIntegratingBoundary<Servo> && !SelfIntegratingBoundary<Haversine>);
+static_assert(!SelfIntegratingBoundary<PrescribedWalls>);
+// Odeint with a servo (a controller, not an equation of motion) is a valid composition; with
+// StressPlatens it is refused at compile time (tests/compile_fail/odeint_with_platens.cpp).
+static_assert(std::is_class_v<Simulation<Linear, Odeint<>, Servo>>);
+
+TEST_CASE("Odeint refuses mass rescaling at construction, naming the setting and the integrator") {
+    Assembly a;
+    a.add_disc({.center = {0.0, 0.0}, .radius = r, .density = rho});
+    const Linear::Params p{.normal_stiffness = k};
+    const Settings rescaled{.time_step = 1e-6, .log = nullptr, .mass_rescaling_safety = 0.5};
+    CHECK_THROWS_WITH_AS((Simulation<Linear, Odeint<>>(a, {p}, rescaled)),
+                         doctest::Contains("mass_rescaling_safety = 0.5 cannot be used with the "
+                                           "integrator 'Boost.odeint'"),
+                         input_error);
+    // The same settings with a single-stage integrator, and Odeint without rescaling, run.
+    Simulation<Linear, Leapfrog> leapfrog(a, {p}, rescaled);
+    leapfrog.run(2);
+    CHECK(leapfrog.step_count() == 2);
+    Simulation<Linear, Odeint<>> plain(a, {p}, {.time_step = 1e-6, .log = nullptr});
+    plain.run(2);
+    CHECK(plain.step_count() == 2);
 }

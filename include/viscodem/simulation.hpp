@@ -36,6 +36,7 @@
 #include "viscodem/detect/broad_phase.hpp"
 #include "viscodem/integrate/damping.hpp"
 #include "viscodem/integrate/leapfrog.hpp"
+#include "viscodem/simulation_policies.hpp"
 
 /// GCC only (clang ignores it with a warning): keep the loops of a function scalar.
 #if defined(__GNUC__) && !defined(__clang__)
@@ -151,9 +152,15 @@ inline std::uint64_t pair_key(std::uint32_t a, std::uint32_t b) {
 }
 } // namespace detail
 
+/// Each argument is checked against its slot's concept first (simulation_policies.hpp): a wrong
+/// one fails here with a sentence. (Unformatted: clang-format 14 joins the class head to the
+/// requires-clause.)
+// clang-format off
 template <class Laws, class Integrator = Leapfrog, class Boundary = PrescribedWalls,
           class Damping = NoDamping>
+    requires(detail::check_simulation_policies<Laws, Integrator, Boundary, Damping>())
 class Simulation {
+    // clang-format on
 public:
     using law_set = law_set_t<Laws>;
     using rules = typename law_set::rules;
@@ -169,8 +176,8 @@ public:
         (std::make_index_sequence<rule_count>{});
     }();
 
-    Simulation(Assembly assembly, params_type params, Settings settings, Integrator integrator = {},
-               Boundary boundary = {}, Damping damping = {})
+    Simulation(Assembly assembly, RuleParams<params_type> params, Settings settings,
+               Integrator integrator = {}, Boundary boundary = {}, Damping damping = {})
         : a_(std::move(assembly)), settings_(settings), integrator_(std::move(integrator)),
           boundary_(std::move(boundary)), damping_(std::move(damping)) {
         require_positive("time_step [s]", settings_.time_step);
@@ -181,9 +188,12 @@ public:
         require_in_range("mass_rescaling_safety", settings_.mass_rescaling_safety, 0.0,
                          1.0 + 1e-12);
         require(settings_.threads >= 0, "threads must be >= 0");
+        if constexpr (MultiStageIntegrator<Integrator>)
+            detail::refuse_mass_rescaling_in_stages(Integrator::name,
+                                                    settings_.mass_rescaling_safety);
         require_positive("thickness [m]", a_.thickness);
         a_.require_thickness_unchanged();
-        if constexpr (requires { damping_.validate(); }) damping_.validate();
+        if constexpr (ValidatedDamping<Damping>) damping_.validate();
         for (const auto& w : a_.walls) w.validate();
         refuse_periodic_walls();
         a_.finalise();
@@ -745,7 +755,7 @@ private:
         for_each_rule([&](auto r) {
             constexpr std::size_t R = decltype(r)::value;
             using Law = law_t<R>;
-            if constexpr (requires(const typename Law::Params& p) { Law::damping_ratio(p, 1.0); })
+            if constexpr (HasDampingRatio<Law>)
                 if (R == rule) z = Law::damping_ratio(std::get<R>(lists_).params, effective_mass);
         });
         return z;

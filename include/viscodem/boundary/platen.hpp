@@ -110,6 +110,9 @@ struct HaversineStress {
 class StressPlatens {
 public:
     static constexpr const char* name = "stress platens";
+    /// Each platen's velocity is its own leapfrog state, kicked once per step from the force of
+    /// the last committed evaluation (SelfIntegratingBoundary): refused with Odeint.
+    static constexpr bool integrates_own_motion = true;
     using StressHistory = std::function<double(double)>;
 
     StressPlatens(StressHistory stress, PlatenSettings s)
@@ -227,6 +230,8 @@ private:
     std::vector<bool> controlled_;
     bool checked_ = false;
 };
+
+static_assert(SelfIntegratingBoundary<StressPlatens>);
 
 /// Isotropic consolidation: the four box walls of s.box as platens under one constant stress.
 inline StressPlatens isotropic_platens(double stress, PlatenSettings s) {

@@ -204,6 +204,7 @@ private:
     HaversineSettings s_;
     bool checked_ = false;
 };
+static_assert(BoundaryPolicy<Servo> && BoundaryPolicy<Haversine>);
 
 struct ConsolidationCriteria {
     double target_stress = 0.0; ///< [Pa], > 0

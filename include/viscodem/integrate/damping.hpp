@@ -1,10 +1,12 @@
 #pragma once
-// Damping policies act on the unbalanced force and torque of each body after the contact pass.
-// Viscous contact damping lives in the laws; these are the body-level kinds.
+// Damping policies act on the unbalanced force and torque of each body after the contact pass
+// (what one is: integrate/damping_policy.hpp). Viscous contact damping lives in the laws; these
+// are the body-level kinds.
 #include <cmath>
 
 #include "viscodem/core/assembly.hpp"
 #include "viscodem/core/error.hpp"
+#include "viscodem/integrate/damping_policy.hpp"
 
 namespace viscodem {
 
@@ -46,5 +48,8 @@ struct LocalDamping {
         return removed;
     }
 };
+
+static_assert(DampingPolicy<NoDamping>);
+static_assert(ValidatedDamping<LocalDamping>);
 
 } // namespace viscodem

@@ -1,8 +1,7 @@
 #pragma once
-// Time integrators act on bodies. Each provides step(engine, dt); the engine offers
-// compute_forces(commit, dt_since_commit), which refreshes pebbles, rebuilds neighbour lists when
-// needed, evaluates every contact and leaves the unbalanced force and torque in the bodies.
+// The default time integrator (what an integrator is: integrate/integrator_policy.hpp).
 #include "viscodem/integrate/body_motion.hpp"
+#include "viscodem/integrate/integrator_policy.hpp"
 
 namespace viscodem {
 
@@ -18,5 +17,6 @@ struct Leapfrog {
         detail::kick(e.assembly(), dt, e.threads());
     }
 };
+static_assert(IntegratorPolicy<Leapfrog>);
 
 } // namespace viscodem

@@ -15,12 +15,16 @@
 #include <boost/numeric/odeint/stepper/runge_kutta4.hpp>
 
 #include "viscodem/core/assembly.hpp"
+#include "viscodem/integrate/integrator_policy.hpp"
 
 namespace viscodem {
 
 template <class Stepper = boost::numeric::odeint::runge_kutta4<std::vector<double>>>
 struct Odeint {
     static constexpr const char* name = "Boost.odeint";
+    /// The stages evaluate forces at trial states and the stepper writes the bodies back from its
+    /// own copy (MultiStageIntegrator): no stress platens, no mass rescaling.
+    static constexpr bool multi_stage = true;
     Stepper stepper{};
 
     /// Nothing carries over between steps for steppers without memory (runge_kutta4, euler: the

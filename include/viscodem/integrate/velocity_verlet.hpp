@@ -1,5 +1,6 @@
 #pragma once
 #include "viscodem/integrate/body_motion.hpp"
+#include "viscodem/integrate/integrator_policy.hpp"
 
 namespace viscodem {
 
@@ -15,6 +16,10 @@ struct VelocityVerlet {
     void serialize(Archive& ar) {
         ar("primed", primed);
     }
+    /// ReusesBodyForces: a sample handed over to a new stage says whether the body forces it
+    /// carries are a(n), so that the first step does not evaluate them again.
+    bool forces_current() const { return primed; }
+    void set_forces_current(bool current) { primed = current; }
     template <class Engine>
     void step(Engine& e, double dt) {
         if (!primed) {
@@ -26,5 +31,6 @@ struct VelocityVerlet {
         detail::kick(e.assembly(), 0.5 * dt, e.threads());
     }
 };
+static_assert(ReusesBodyForces<VelocityVerlet>);
 
 } // namespace viscodem

@@ -47,6 +47,8 @@
 
 #include "viscodem/core/assembly.hpp"
 #include "viscodem/core/error.hpp"
+#include "viscodem/core/policy_name.hpp"
+#include "viscodem/integrate/integrator_policy.hpp"
 #include "viscodem/io/fields.hpp"
 #include "viscodem/simulation.hpp"
 
@@ -92,7 +94,7 @@ struct SampleData {
     EnergyLedger ledger{};
     /// Simulation::neighbour_builds() and mass_rescalings() (version 3).
     std::size_t neighbour_builds = 0, mass_rescalings = 0;
-    bool forces_current = false; ///< body forces hold the last evaluation (VelocityVerlet)
+    bool forces_current = false; ///< body forces hold the last evaluation (ReusesBodyForces)
     bool rebuild_requested = false;
     std::vector<Vec2> reference, wall_reference;
     std::vector<RuleContacts> rules;
@@ -120,7 +122,7 @@ inline std::string where(const SampleData& d) {
 template <class P>
 std::string policy_tag() {
     std::string t = "unnamed";
-    if constexpr (requires { std::string_view(P::name); }) t = std::string(P::name);
+    if constexpr (NamedPolicy<P>) t = std::string(P::name);
     for (char& c : t)
         if (!((c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
               c == '.'))
@@ -188,8 +190,9 @@ SampleData capture(const Sim& sim) {
     d.wall_reference = cp.wall_reference;
     d.overlap_budget = sim.overlap_budgets();
     d.forces_current = cp.step > 0;
-    if constexpr (requires { sim.integrator().primed; })
-        d.forces_current = d.forces_current || sim.integrator().primed;
+    using Integrator = std::remove_cvref_t<decltype(sim.integrator())>;
+    if constexpr (ReusesBodyForces<Integrator>)
+        d.forces_current = d.forces_current || sim.integrator().forces_current();
     std::size_t pair_at = 0, wall_at = 0;
     [&]<std::size_t... R>(std::index_sequence<R...>) {
         (
@@ -340,7 +343,9 @@ void restore(Sim& sim, const SampleData& d) {
     cp.mass_rescalings = d.mass_rescalings;
     sim.set_overlap_budgets(d.overlap_budget);
     sim.restore(cp);
-    if constexpr (requires { sim.integrator().primed; }) sim.integrator().primed = d.forces_current;
+    using Integrator = std::remove_cvref_t<decltype(sim.integrator())>;
+    if constexpr (ReusesBodyForces<Integrator>)
+        sim.integrator().set_forces_current(d.forces_current);
 }
 
 struct ResumeOptions {
