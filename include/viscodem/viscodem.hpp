@@ -10,6 +10,7 @@
 #include "viscodem/core/domain.hpp"
 #include "viscodem/core/error.hpp"
 #include "viscodem/core/phase.hpp"
+#include "viscodem/core/policy_name.hpp"
 #include "viscodem/core/vec2.hpp"
 #include "viscodem/core/wall.hpp"
 
@@ -28,15 +29,19 @@
 
 #include "viscodem/integrate/body_motion.hpp"
 #include "viscodem/integrate/damping.hpp"
+#include "viscodem/integrate/damping_policy.hpp"
+#include "viscodem/integrate/integrator_policy.hpp"
 #include "viscodem/integrate/leapfrog.hpp"
 #include "viscodem/integrate/odeint.hpp"
 #include "viscodem/integrate/velocity_verlet.hpp"
 
+#include "viscodem/boundary/boundary_policy.hpp"
 #include "viscodem/boundary/platen.hpp"
 #include "viscodem/boundary/prescribed.hpp"
 #include "viscodem/boundary/servo.hpp"
 
 #include "viscodem/simulation.hpp"
+#include "viscodem/simulation_policies.hpp"
 
 #include "viscodem/measure/dynamic.hpp"
 #include "viscodem/measure/network_stiffness.hpp"
