@@ -7,6 +7,7 @@
 //   double k = cfg.table("normal").get<double>("maxwell_stiffness_N_per_m");  // required
 //   double mu = cfg.get_in("friction", 0.5, 0.0, 10.0);  // "run.toml: friction must be in ..."
 //   std::size_t n = cfg.get_count("cycles", 5, 2, 100000); // -1 refused, never wrapped
+//   for (Config* s : cfg.tables("stages")) s->get<double>("duration_s");  // [[stages]] tables
 //   if (bad(r)) throw cfg.key_error("radius_m", "radius_m ...");  // same file and line form
 //   cfg.finish();                                      // unknown keys -> input_error
 //
@@ -205,6 +206,7 @@ public:
             for (const auto& g : detail::nearest_keys(key, given))
                 hint += detail::concat(hint.empty() ? "; the file has '" : ", '", path(g), "'",
                                        location(g));
+            if (header_) hint += detail::concat(" (in the table from line ", *header_, ")");
             throw input_error(detail::concat(where_, ": missing key '", path(key), "'", hint));
         }
         return read<T>(key);
@@ -275,6 +277,38 @@ public:
         return *child;
     }
 
+    /// The tables of an array of tables (`[[key]]` headers), in the order of the file, each
+    /// owned by this config like table(key) and named key[1], key[2], ... (from 1, as a reader
+    /// counts them) in messages; a key missing from one of them names the line of its header.
+    /// Missing gives none. finish() of the parent checks them too.
+    std::vector<Config*> tables(const std::string& key) {
+        used_.insert(key);
+        std::vector<Config*> out;
+        if (!has(key)) return out;
+        const toml::node& n = *(*table_)[key].node();
+        toml::array* arr = (*table_)[key].as_array();
+        if (!arr || !arr->is_array_of_tables())
+            throw key_error(key, detail::concat("'", path(key), "' must be an array of tables ([[",
+                                                path(key), "]] headers), got ", describe(n)));
+        for (std::size_t i = 0; i < arr->size(); ++i) {
+            const std::string name = detail::concat(key, "[", i + 1, "]");
+            auto& child = children_[name];
+            if (!child) {
+                child = std::make_unique<Config>();
+                child->where_ = where_;
+                child->prefix_ = path(name) + ".";
+                child->table_ = (*arr)[i].as_table();
+                if (const std::size_t l = (*arr)[i].source().begin.line; l > 0) child->header_ = l;
+            }
+            out.push_back(child.get());
+        }
+        return out;
+    }
+
+    /// The line of this table's header, for a table of an array of tables (tables()); none
+    /// otherwise.
+    std::optional<std::size_t> header_line() const { return header_; }
+
     /// Throws naming every key that no get/get_or/table asked for, here or in a sub-table, one
     /// line each in the order of the file.
     void finish() const {
@@ -344,9 +378,20 @@ private:
                 out.push_back(*v);
             }
             return out;
+        } else if constexpr (std::is_same_v<T, std::vector<std::string>>) {
+            const auto* arr = n.as_array();
+            if (!arr) fail(key, n, "an array of strings");
+            std::vector<std::string> out;
+            for (const auto& e : *arr) {
+                auto v = e.value<std::string>();
+                if (!v) fail(key, n, "an array of strings");
+                out.push_back(*v);
+            }
+            return out;
         } else {
             static_assert(sizeof(T) == 0, "Config::get supports double, bool, integers, "
-                                          "std::string and std::vector<double>");
+                                          "std::string, std::vector<double> and "
+                                          "std::vector<std::string>");
         }
         return T{};
     }
@@ -416,6 +461,7 @@ private:
     std::string prefix_;
     std::set<std::string> used_;
     std::map<std::string, std::unique_ptr<Config>> children_;
+    std::optional<std::size_t> header_; ///< the [[header]] line of an array-of-tables element
 };
 
 } // namespace viscodem
