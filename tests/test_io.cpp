@@ -447,3 +447,45 @@ TEST_CASE("Config: an unknown key suggests the nearest key read from its table, 
     CHECK(detail::edit_distance("kitten", "sitting") == 3);
     CHECK(detail::nearest_keys("n", {"x", "m"}).empty()); // one letter is no typo of another
 }
+
+TEST_CASE("Config: arrays of tables and of strings") {
+    using doctest::Contains;
+    Config cfg = Config::parse("n = 1\n"
+                               "[[stage]]\n"
+                               "type = 'pour'\n"
+                               "walls = ['top', 'left']\n"
+                               "\n"
+                               "[[stage]]\n"
+                               "type = 'hold'\n"
+                               "duratoin_s = 2\n",
+                               "s.toml");
+    (void)cfg.get<int>("n");
+    const auto stages = cfg.tables("stage");
+    REQUIRE(stages.size() == 2);
+    CHECK(stages[0]->get<std::string>("type") == "pour");
+    CHECK(stages[0]->get<std::vector<std::string>>("walls") ==
+          std::vector<std::string>{"top", "left"});
+    CHECK(stages[0]->header_line() == 2u);
+    CHECK(stages[1]->header_line() == 6u);
+    CHECK(stages[1]->path("type") == "stage[2].type");
+    CHECK(cfg.tables("stage")[1] == stages[1]); // the same child each time
+    CHECK(cfg.tables("absent").empty());
+    // A required key missing from an element names that element's header line, after the
+    // near key the file has.
+    CHECK_THROWS_WITH_AS(stages[1]->get<double>("duration_s"),
+                         Contains("s.toml: missing key 'stage[2].duration_s'; the file has "
+                                  "'stage[2].duratoin_s' (line 8) (in the table from line 6)"),
+                         input_error);
+    (void)stages[1]->get<std::string>("type");
+    CHECK_THROWS_WITH_AS(cfg.finish(),
+                         Contains("s.toml: unknown key 'stage[2].duratoin_s' = 2 (line 8)"),
+                         input_error);
+    CHECK_THROWS_WITH_AS(stages[0]->get<std::vector<std::string>>("type"),
+                         Contains("'stage[1].type' must be an array of strings, got 'pour' "
+                                  "(line 3)"),
+                         input_error);
+    CHECK_THROWS_WITH_AS(cfg.tables("n"),
+                         Contains("s.toml: 'n' must be an array of tables ([[n]] headers), got 1 "
+                                  "(line 1)"),
+                         input_error);
+}

@@ -14,10 +14,9 @@
 // pair of the phases offered); a program must refuse a model in which an unset pair occurs, as
 // the engine does for a pair no rule covers (examples/scene names the pair and the file).
 //
-// evaluate() is kept out of line: each rule of a ByPhase has its own force loop, and inlining
-// every law of the set into each of them multiplies the compile time by the rule count for a
-// call's worth of speed. Laws that use compaction (ExcludedVolume) and checkpoints are not
-// supported: OneOf's State has no serialize hook, so saving a model with it stops at
+// The pick costs a branch per contact and hook call, and the State is as large as the largest
+// law's plus its index. Laws that use compaction (ExcludedVolume) are not supported, nor
+// checkpoints: OneOf's State has no serialize hook, so saving a model with it stops at
 // check_serializable_law.
 #include <cstddef>
 #include <tuple>
@@ -93,8 +92,8 @@ struct OneOf {
         return z;
     }
 
-    [[gnu::noinline]] static ContactResponse<State> evaluate(const Params& p, const State& s,
-                                                             const ContactKinematics& k) {
+    static ContactResponse<State> evaluate(const Params& p, const State& s,
+                                           const ContactKinematics& k) {
         ContactResponse<State> out;
         dispatch(p.index(), [&]<std::size_t I>() {
             const auto r = law<I>::evaluate(std::get<I>(p), state<I>(s), k);

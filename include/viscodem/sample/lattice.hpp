@@ -33,7 +33,7 @@ struct LatticeOptions {
     /// obstacles are seen through the periodic images.
     bool periodic = false;
     /// Discs already there (centre and radius); places overlapping one are skipped.
-    std::vector<PebbleSpec> obstacles;
+    std::vector<PebbleSpec> obstacles{};
 };
 
 /// The centres for discs of `diameters` [m] (in that order) in [lower, upper]; input_error when

@@ -342,7 +342,7 @@ StageReport run_stage(Sim& sim, const Spec& s, const Stage& st, const std::files
         const Assembly& a = sim.assembly();
         for (std::size_t w : st.walls)
             stresses += concat(stresses.empty() ? "" : ", ", wall_names[w], " ",
-                               a.walls[w].normal_stress(a.thickness), " Pa");
+                               a.walls[w].normal_stress(a.thickness) + 0.0, " Pa"); // not -0
         r.note = concat(r.reached ? "reached " : "did not reach ", st.stress, " Pa within ",
                         100.0 * st.tolerance, " % and settled", r.reached ? "" : " in duration_s",
                         ": ", stresses);
