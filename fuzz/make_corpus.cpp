@@ -101,6 +101,9 @@ int main() try {
          {"examples/burgers_verification/default.toml", "examples/calibrate_bitumen/config.toml",
           "examples/capillary_curve/capillary_curve.toml"})
         copy("fuzz_example_configs", f);
+    for (const char* f : {"examples/scene/pour_servo.toml", "examples/scene/burgers_haversine.toml",
+                          "examples/scene/periodic_pairs.toml"})
+        copy("fuzz_scene_config", f);
     for (const char* f :
          {"examples/oil_sand_sample/oil_sand_sample.toml", "examples/oil_sand_sample/quick.toml",
           "examples/oil_sand_cyclic/quick.toml", "examples/oil_sand_cyclic/psd.toml",

@@ -90,15 +90,19 @@ private:
             return detail::phase_pair_check<a, b, rule_for(a, b) >= 0>::value;
         }
     }
+    // Row by row: one fold over all n^2 pairs exceeds clang's nesting limit (256) from nine
+    // rules on (18 named phases, 324 pairs).
+    template <std::size_t I, std::size_t... J>
+    static constexpr bool check_row(std::index_sequence<J...>) {
+        return (check_pair<I, J>() && ...);
+    }
     template <std::size_t... I>
     static constexpr bool check_all(std::index_sequence<I...>) {
-        constexpr std::size_t n = named.size();
-        return (check_pair<I / n, I % n>() && ...);
+        return (check_row<I>(std::make_index_sequence<named.size()>{}) && ...);
     }
 
 public:
-    static constexpr bool covers_named_pairs =
-        check_all(std::make_index_sequence<named.size() * named.size()>{});
+    static constexpr bool covers_named_pairs = check_all(std::make_index_sequence<named.size()>{});
     static_assert(covers_named_pairs);
 };
 

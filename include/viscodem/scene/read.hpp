@@ -13,6 +13,7 @@
 #include <cmath>
 #include <filesystem>
 #include <limits>
+#include <numbers>
 #include <string>
 #include <vector>
 
@@ -21,6 +22,9 @@
 #include "viscodem/scene/spec.hpp"
 
 namespace viscodem::scene {
+
+/// The most discs a sieve curve may give one group (a bound on memory, not on what runs well).
+inline constexpr double max_discs = 1e7;
 
 namespace detail {
 using viscodem::detail::concat;
@@ -231,6 +235,16 @@ inline DiscGroup read_discs(Config& g, const std::string& name, const Spec& s,
     if (!(d.area_fraction > 0.0 && d.area_fraction < 1.0))
         throw g.key_error("area_fraction", concat(g.path("area_fraction"),
                                                   " must be in (0, 1), got ", d.area_fraction));
+    // No disc is below the smallest sieve: the count is at most this, checked before the
+    // sizes are drawn (a sieve of nanometres in a metre box would fill the memory).
+    const double smallest = d.sieve->opening.front();
+    const double most =
+        d.area_fraction * s.width * s.height / (std::numbers::pi / 4.0 * smallest * smallest);
+    if (!(most <= max_discs))
+        throw g.key_error("area_fraction", concat(g.path("area_fraction"), " = ", d.area_fraction,
+                                                  " of the domain in discs down to ",
+                                                  smallest * 1e3, " mm would be up to ", most,
+                                                  " discs; a scene takes at most ", max_discs));
     return d;
 }
 

@@ -50,7 +50,8 @@ struct Stage {
     double kinetic_energy_ratio = 1e-6;
     // servo: the walls of `walls` are platens pushed to `stress` until each is within
     // `tolerance` of it and the kinetic energy is below `settle_ratio` of the stored elastic
-    // energy, for 20 checks in a row; not reached within `duration` is a failure.
+    // energy, for five checks 10 steps apart in a row; not reached within `duration` is a
+    // failure.
     double stress = 0.0;              ///< [Pa], compression positive
     double tolerance = 0.005;         ///< relative [-]
     double settle_ratio = 1e-4;       ///< kinetic / stored energy [-]
