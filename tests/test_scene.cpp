@@ -6,6 +6,8 @@
 #include "approx.hpp"
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <numbers>
 #include <string>
 #include <vector>
@@ -301,4 +303,23 @@ TEST_CASE("read_scene: refusals name the file, the key or pair, the value and th
     CHECK(refused("[[stages]]", "[output]\npacking_window = [0.5, 0.0, 0.4, 1.0]\n[[stages]]") ==
           "t.toml: output.packing_window must be [x0, y0, x1, y1], fractions of the box with "
           "0 <= x0 < x1 <= 1 and 0 <= y0 < y1 <= 1 (line 48)");
+}
+
+TEST_CASE("read_scene: a sieve curve from a file beside the scene") {
+    const auto dir = std::filesystem::temp_directory_path() / "viscodem_test_scene_csv";
+    std::filesystem::create_directories(dir);
+    std::ofstream(dir / "curve.csv") << "sieve_opening_mm,percent_passing\n1.0,0\n1.4,100\n";
+    std::string text = two_phases;
+    const std::string inline_curve =
+        "sieve_opening_mm = [1.0, 1.4]\npercent_passing = [0.0, 100.0]";
+    text.replace(text.find(inline_curve), inline_curve.size(), "sieve_csv = \"curve.csv\"");
+    std::ofstream(dir / "scene.toml") << text;
+    const scene::Spec s = scene::read_scene((dir / "scene.toml").string());
+    REQUIRE(s.discs[0].sieve);
+    CHECK(s.discs[0].sieve->opening == std::vector<double>{1.0e-3, 1.4e-3});
+    CHECK(s.source == (dir / "scene.toml").string());
+    // The same curve inline gives the same discs.
+    CHECK(scene::build_assembly(s).body_position ==
+          scene::build_assembly(read(two_phases)).body_position);
+    std::filesystem::remove_all(dir);
 }

@@ -364,8 +364,10 @@ StageReport run_stage(Sim& sim, const Spec& s, const Stage& st, const std::files
             sim.boundary().set(haversine_platens(h, ps));
         StageRecorder<Sim> rec(s, st, csv, vtk, sim, h);
         sim.run(most, rec);
-        r.note = concat(st.cycles, " cycles of ", st.seating_stress, " + ", st.amplitude, " Pa at ",
-                        st.frequency, " Hz on the top platen");
+        r.note = concat(st.cycles, " cycle(s) of ", st.seating_stress, " + ", st.amplitude,
+                        " Pa at ", st.frequency, " Hz on the top platen, the sides ",
+                        st.confining_stress > 0.0 ? concat("at ", st.confining_stress, " Pa")
+                                                  : std::string("fixed"));
         break;
     }
     }
