@@ -1,8 +1,9 @@
-// ExcludedVolume<Burgers> (a bitumen disc keeps its volume) against closed forms: the per-disc
-// compaction force through the engine, no bulk force in a shear at constant volume, creep under
-// a constant force that stops where the bulk spring engages (Laplace inversion of Burgers in
-// parallel with k_b), the law unchanged below the budget, and the energy books of a compressed
-// packing.
+// ExcludedVolume<Burgers> (a bitumen disc keeps its area) against closed forms: the lens area and
+// its chord against quadrature, the per-disc pressure over each contact's chord through the
+// engine, a shear at constant volume that meets only a second-order bulk force, creep under a
+// constant force that stops where the bulk spring engages (Laplace inversion of Burgers in
+// parallel with the linearised bulk spring), the law unchanged below the budget, and the energy
+// books of a compressed packing.
 #include <doctest/doctest.h>
 
 #include "approx.hpp"
@@ -23,11 +24,31 @@ namespace {
 using Bitumen = ExcludedVolume<Burgers>;
 // The verification element of docs/burgers.md (contact level, N/m and N s/m).
 constexpr BurgersElement ref{1e6, 5e5, 4e5, 2e4};
-constexpr double bulk = 5e5;
+constexpr double bulk = 5e5; // K_b t [N/m]
 
-Bitumen::Params params(double friction = 0.3) {
+Bitumen::Params params(double friction = 0.3, double bulk_stiffness = bulk) {
     Burgers::Params b{.normal = ref, .shear = ref, .friction = friction};
-    return {b, bulk};
+    return {b, bulk_stiffness};
+}
+
+/// Lens area of two discs by quadrature, independent of the closed form: at height y the discs'
+/// chords overlap over [x_j(y), x_i(y)]; y = c sin(theta) over the half chord c where the circles
+/// cross (Simpson in theta: smooth at the ends).
+double lens_by_quadrature(double ov, double ri, double rj) {
+    const double d = ri + rj - ov;
+    const double x = (d * d + ri * ri - rj * rj) / (2.0 * d);
+    const double c = std::sqrt(ri * ri - x * x);
+    const int n = 2000;
+    const double h = std::numbers::pi / n;
+    double sum = 0.0;
+    for (int k = 0; k <= n; ++k) {
+        const double th = -0.5 * std::numbers::pi + k * h, y = c * std::sin(th);
+        const double xi = std::sqrt(std::max(0.0, ri * ri - y * y));     // disc i's right edge
+        const double xj = d - std::sqrt(std::max(0.0, rj * rj - y * y)); // disc j's left edge
+        sum += (k == 0 || k == n ? 1.0 : (k % 2 ? 4.0 : 2.0)) * std::max(0.0, xi - xj) * c *
+               std::cos(th);
+    }
+    return sum * h / 3.0;
 }
 
 /// A disc of radius r at the origin and neighbours of radius r at the given directions,
@@ -50,18 +71,46 @@ std::vector<double> normal_forces(const Sim& sim) {
 }
 } // namespace
 
-TEST_CASE("each contact carries k_b times the compaction of both its discs") {
-    // The centre disc has four neighbours; budgets: the centre its as-built summed overlap, the
-    // neighbours none. Squeezing it isotropically by d per contact: S - B = 4 d, so each contact
-    // carries k_b 4 d beside the Burgers element's instantaneous K_m d.
-    // The overlaps are past the onset d_s = 0.02 R* = 1e-5 m, where phi(d) = d - d_s / 2.
+TEST_CASE("the lens area and its chord against quadrature and a finite difference (1e-6)") {
+    for (const auto& [ri, rj] :
+         {std::pair{1e-3, 1e-3}, std::pair{1e-3, 2.5e-3}, std::pair{3e-3, 1e-3}})
+        for (double f : {1e-3, 0.02, 0.1, 0.5}) {
+            const double ov = f * std::min(ri, rj);
+            const detail::Lens l = detail::lens(ov, ri, rj);
+            CAPTURE(ri);
+            CAPTURE(rj);
+            CAPTURE(ov);
+            CHECK(l.area == rel_approx(lens_by_quadrature(ov, ri, rj)).epsilon(1e-6));
+            const double h = 1e-6 * ov;
+            const double fd =
+                (detail::lens(ov + h, ri, rj).area - detail::lens(ov - h, ri, rj).area) / (2 * h);
+            CHECK(l.chord == rel_approx(fd).epsilon(1e-6));
+        }
+    // Against a half-plane (r_j = 0): the circular segment of height d.
+    const double r = 1e-3, d = 0.1 * r;
+    const double segment = r * r * std::acos(1.0 - d / r) - (r - d) * std::sqrt(2 * r * d - d * d);
+    CHECK(detail::lens(d, r, 0.0).area == rel_approx(segment).epsilon(1e-12));
+    CHECK(detail::lens(d, r, 0.0).chord ==
+          rel_approx(2.0 * std::sqrt(2 * r * d - d * d)).epsilon(1e-12));
+    // One disc inside the other: the small disc's area, no chord.
+    CHECK(detail::lens(2.5e-3, 1e-3, 2e-3).area ==
+          rel_approx(std::numbers::pi * 1e-6).epsilon(1e-12));
+    CHECK(detail::lens(0.0, 1e-3, 1e-3).area == 0.0);
+}
+
+TEST_CASE("each contact carries its discs' pressures over its chord") {
+    // The centre disc has four neighbours; budgets: the centre its as-built shared area, the
+    // neighbours none. Squeezing it isotropically by d per contact: S - B = 4 (L(ov0 + d) -
+    // L(ov0)), its pressure K_b (S - B) / (pi r^2), and each contact carries that pressure times
+    // K_b t's chord L'(ov0 + d) beside the Burgers element's force.
+    // The overlaps are past the onset d_s = 0.02 R* = 1e-5 m, where the measure is the lens.
     const double r = 1e-3, ov0 = 5e-5, d = 2e-6, dt = 1e-6;
     const std::vector<Vec2> dirs{{1, 0}, {0, 1}, {-1, 0}, {0, -1}};
     Simulation<Bitumen> sim(star(r, ov0, dirs), {params()}, {.time_step = dt, .log = nullptr});
     std::vector<double> budget = sim.current_overlap_sums();
-    const double ds = 0.02 * 0.5 * r;
-    CHECK(budget[0] == rel_approx(4.0 * (ov0 - 0.5 * ds)).epsilon(1e-9));
-    CHECK(budget[1] == rel_approx(ov0 - 0.5 * ds).epsilon(1e-9));
+    const double lens0 = lens_by_quadrature(ov0, r, r);
+    CHECK(budget[0] == rel_approx(4.0 * lens0).epsilon(1e-6));
+    CHECK(budget[1] == rel_approx(lens0).epsilon(1e-6));
     for (std::size_t p = 1; p < budget.size(); ++p) budget[p] = -1.0;
     sim.set_overlap_budgets(budget);
     // Every contact starts engaged and stress-free at its overlap (as set_as_built_references).
@@ -73,18 +122,25 @@ TEST_CASE("each contact carries k_b times the compaction of both its discs") {
     const std::vector<double> f = normal_forces(sim);
     REQUIRE(f.size() == 4);
     // The Burgers part after one central step of a ramp d over dt (its own update, independent
-    // of the bulk term), and the bulk part exactly.
+    // of the bulk term), and the bulk part from the closed-form lens.
     const burgers::ElementStep n = burgers::advance(ref, BurgersScheme::central, {}, d, dt);
-    for (double x : f) CHECK(x == rel_approx(n.next.force + bulk * 4.0 * d).epsilon(1e-9));
-    // The stored energy holds the disc's 1/2 k_b (4 d)^2 beside the springs.
+    const detail::Lens now = detail::lens(ov0 + d, r, r);
+    const double excess = 4.0 * (now.area - detail::lens(ov0, r, r).area);
+    const double area = std::numbers::pi * r * r;
+    for (double x : f)
+        CHECK(x == rel_approx(n.next.force + bulk * now.chord * excess / area).epsilon(1e-9));
+    // The stored energy holds the disc's 1/2 K_b t (S - B)^2 / A beside the springs.
     const double springs = 4.0 * burgers::element_energy(ref, n.next);
-    CHECK(sim.stored_energy() == rel_approx(springs + 0.5 * bulk * 16.0 * d * d).epsilon(1e-9));
+    CHECK(sim.stored_energy() ==
+          rel_approx(springs + 0.5 * bulk * excess * excess / area).epsilon(1e-9));
 }
 
-TEST_CASE("a shear at constant volume meets no bulk force") {
+TEST_CASE("a shear at constant volume meets only a second-order bulk force") {
     // Pure shear of the star: the x neighbours close by d, the y neighbours open by d. The
-    // centre's summed overlap stays at its budget, so the contacts carry the Burgers element
-    // alone; a per-contact spring would have resisted the closing pair with k_b d.
+    // centre's shared area grows only by 2 (L(ov0 + d) + L(ov0 - d) - 2 L(ov0)) ~ 2 L'' d^2 (the
+    // lens is convex in the overlap), so every contact carries that small pressure over its
+    // chord; a per-contact spring would have resisted the closing pair with K_b t L'^2 d / A,
+    // 25 x more here (the ratio is about d / ov0).
     const double r = 1e-3, ov0 = 5e-5, d = 2e-6, dt = 1e-6;
     const std::vector<Vec2> dirs{{1, 0}, {0, 1}, {-1, 0}, {0, -1}};
     Simulation<Bitumen> sim(star(r, ov0, dirs), {params()}, {.time_step = dt, .log = nullptr});
@@ -100,46 +156,65 @@ TEST_CASE("a shear at constant volume meets no bulk force") {
     sim.step();
     const std::vector<double> f = normal_forces(sim);
     REQUIRE(f.size() == 4);
-    const double closing = burgers::advance(ref, BurgersScheme::central, {}, d, dt).next.force;
-    const double opening = 0.0; // a tension-free element pulled apart lets go
+    const detail::Lens closing_lens = detail::lens(ov0 + d, r, r);
+    const detail::Lens opening_lens = detail::lens(ov0 - d, r, r);
+    const double area = std::numbers::pi * r * r;
+    const double strain =
+        2.0 * (closing_lens.area + opening_lens.area - 2.0 * detail::lens(ov0, r, r).area) / area;
+    REQUIRE(strain > 0.0);
+    const double closing = burgers::advance(ref, BurgersScheme::central, {}, d, dt).next.force +
+                           bulk * closing_lens.chord * strain;
+    const double opening = bulk * opening_lens.chord * strain; // the element lets go in tension
     int closed = 0, opened = 0;
     for (double x : f) {
-        if (x > 0.0) { // the closing pair: the element's force, no k_b d
+        if (x > 0.5 * closing) {
             CHECK(x == rel_approx(closing).epsilon(1e-9));
             ++closed;
         } else {
-            CHECK(x == opening);
+            CHECK(x == rel_approx(opening).epsilon(1e-9));
             ++opened;
         }
     }
     CHECK(closed == 2);
     CHECK(opened == 2);
+    const double per_contact_spring = bulk * closing_lens.chord * closing_lens.chord * d / area;
+    CHECK(bulk * closing_lens.chord * strain < 0.05 * per_contact_spring);
 }
 
-TEST_CASE("a contact enters its discs' sums smoothly: phi and its slope are continuous") {
+TEST_CASE("a contact enters its discs' sums smoothly: the measure and its slope are continuous") {
     const auto p = params();
     const double r = 1e-3, ds = Bitumen::onset(p, r, r);
     CHECK(ds == rel_approx(0.02 * 0.5 * r).epsilon(1e-12));
     CHECK(Bitumen::compaction_measure(p, 0.0, r, r) == 0.0);
-    CHECK(Bitumen::compaction_measure(p, ds, r, r) == rel_approx(0.5 * ds).epsilon(1e-12));
-    CHECK(Bitumen::compaction_measure(p, ds * (1 + 1e-9), r, r) ==
-          rel_approx(0.5 * ds).epsilon(1e-8));
-    CHECK(Bitumen::compaction_measure(p, 3.0 * ds, r, r) == rel_approx(2.5 * ds).epsilon(1e-12));
+    const detail::Lens at = detail::lens(ds, r, r);
+    const detail::Lens below = Bitumen::smoothed_lens(p, ds * (1 - 1e-9), r, r);
+    CHECK(Bitumen::compaction_measure(p, ds, r, r) == rel_approx(at.area).epsilon(1e-12));
+    CHECK(below.area == rel_approx(at.area).epsilon(1e-8));
+    CHECK(below.chord == rel_approx(at.chord).epsilon(1e-8));
+    CHECK(Bitumen::compaction_measure(p, 3.0 * ds, r, r) ==
+          rel_approx(detail::lens(3.0 * ds, r, r).area).epsilon(1e-12));
+    // The share halves what each disc books.
+    auto half = p;
+    half.share = 0.5;
+    CHECK(Bitumen::compaction_measure(half, 3.0 * ds, r, r) ==
+          rel_approx(0.5 * Bitumen::compaction_measure(p, 3.0 * ds, r, r)).epsilon(1e-15));
     // The force a compacted disc puts on a contact rises from 0 as the contact closes.
     ContactKinematics k;
     k.radius_i = k.radius_j = r;
-    k.compaction_i = 1e-6;
+    k.compaction_i = 1e-9; // [m^2]
     k.dt = 1e-6;
+    const double strain = 1e-9 / (std::numbers::pi * r * r);
     double previous = 0.0;
     for (double ov : {0.1 * ds, 0.5 * ds, 0.9 * ds}) {
         k.overlap = ov;
         const double f = Bitumen::bulk_force(p, k);
         CHECK(f > previous);
-        CHECK(f <= bulk * 1e-6 * (1.0 + 1e-12));
+        CHECK(f <= bulk * strain * at.chord * (1.0 + 1e-12));
         previous = f;
     }
     k.overlap = 2.0 * ds;
-    CHECK(Bitumen::bulk_force(p, k) == rel_approx(bulk * 1e-6).epsilon(1e-12));
+    CHECK(Bitumen::bulk_force(p, k) ==
+          rel_approx(bulk * strain * detail::lens(2.0 * ds, r, r).chord).epsilon(1e-12));
 }
 
 TEST_CASE("below its budget the law is the Burgers law, value for value") {
@@ -163,7 +238,9 @@ TEST_CASE("below its budget the law is the Burgers law, value for value") {
 
 TEST_CASE("creep under a constant force stops where the bulk spring engages (0.2 %)") {
     // A bitumen disc pressed by gravity (F = m g) onto a fixed disc, its only contact: the
-    // contact is the Burgers element in parallel with k_b from the first step. Massless closed
+    // contact is the Burgers element in parallel with the bulk spring from the first step,
+    // linearised about the as-built overlap: k_b = K_b t L'(ov0)^2 / A (the creep moves the
+    // overlap by 0.2 % of ov0, so the lens' curvature changes k_b by 0.1 %). Massless closed
     // form, x(s) = F P(s) / (s Q(s)) with K_B(s) = K_m C_m s (K_k + C_k s) / P(s) and
     // Q(s) = K_m C_m s (K_k + C_k s) + k_b P(s): x(t) = F [1 / k_b + sum_i P(s_i) exp(s_i t) /
     // (s_i Q'(s_i))] over the two roots of Q. Where a bare Burgers element creeps at F / C_m
@@ -172,14 +249,17 @@ TEST_CASE("creep under a constant force stops where the bulk spring engages (0.2
     // x = 0 would ring about it for the whole run, the element's dashpots being in series.
     const double km = ref.maxwell_stiffness, cm = ref.maxwell_viscosity;
     const double kk = ref.kelvin_stiffness, ck = ref.kelvin_viscosity;
-    const double r = 1e-3, ov0 = 5e-5, force = 1.0, dt = 2e-6; // past the onset 1e-5 m
+    const double r = 1e-3, ov0 = 5e-5, force = 0.5, dt = 2e-6; // past the onset 1e-5 m
+    const double bulk_t = 1e8;                                 // K_b t [N/m]
+    const double chord = detail::lens(ov0, r, r).chord;
+    const double bulk = bulk_t * chord * chord / (std::numbers::pi * r * r); // the shadow's k_b
     Assembly a;
     a.add_disc({.center = {0.0, 0.0}, .radius = r, .density = 1000.0, .phase = phase::bitumen});
     const double x0 = force / (km + bulk);
     a.add_disc({.center = {0.0, 2.0 * r - ov0 - x0}, .radius = r, .density = 1000.0, .phase = 1});
     a.make_kinematic(0);
     const double m = a.body_mass[1];
-    Simulation<Bitumen> sim(a, {params(std::numeric_limits<double>::infinity())},
+    Simulation<Bitumen> sim(a, {params(std::numeric_limits<double>::infinity(), bulk_t)},
                             {.time_step = dt, .gravity = {0.0, -force / m}, .log = nullptr});
     sim.set_overlap_budgets({-1.0, Bitumen::compaction_measure(sim.params<0>(), ov0, r, r)});
     sim.contacts_mutable<0>().state[0] = {
@@ -266,6 +346,10 @@ TEST_CASE("a packing of bitumen discs squeezed by a wall: work = stored + dissip
 
 TEST_CASE("bad parameters are refused with the key and the value") {
     auto p = params();
+    p.share = 1.5;
+    CHECK_THROWS_WITH_AS(Bitumen::validate(p),
+                         doctest::Contains("share must be in (0, 1], got 1.5"), input_error);
+    p.share = 1.0;
     p.bulk_stiffness = 0.0;
     CHECK_THROWS_WITH_AS(Bitumen::validate(p),
                          doctest::Contains("excluded volume bulk_stiffness [N/m]"), input_error);

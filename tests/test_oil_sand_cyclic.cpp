@@ -360,7 +360,7 @@ TEST_CASE("quick oil-sand study: trends and consistency of the measured moduli" 
         CHECK(balance[r] < 0.02); // platen work = stored + dissipated
         for (std::size_t q = 0; q < rows; ++q) {
             if (f[q] == f[r] && T[q] > T[r]) CHECK(el[q] < el[r]); // softer when warmer
-            if (T[r] <= 0.0 && T[q] == T[r] && f[q] > f[r]) CHECK(el[q] > el[r]);
+            if (T[q] == T[r] && f[q] > f[r]) CHECK(el[q] > el[r]); // stiffer when faster
         }
         CHECK(phil[r] > 0.0);
         CHECK(phil[r] < 90.0);
@@ -368,8 +368,8 @@ TEST_CASE("quick oil-sand study: trends and consistency of the measured moduli" 
         CHECK(phi[r] < 90.0);
         CHECK(e[r] == rel_approx(el[r]).epsilon(0.1));
         CHECK(std::fabs(area_test[r]) < 0.02);
-        CHECK(std::fabs(area_consolidation[r]) < 0.035);
-        if (T[r] > 0.0) CHECK(phil[r] > 5.0);
+        CHECK(std::fabs(area_consolidation[r]) < 0.02); // the bitumen keeps its area
+        if (T[r] > 0.0) CHECK(phil[r] > 10.0);           // the warm bitumen's phase shows
     }
     const CsvTable by_law =
         CsvTable::read(std::string(std::getenv("VISCODEM_QUICK_OUT")) + "/moduli_by_contact.csv");

@@ -657,9 +657,10 @@ public:
     }
 
     /// Elastic energy held by the contacts (laws that define stored_energy) [J].
-    /// Volume budgets of UsesCompaction laws, one per pebble [m]: how much summed overlap with
-    /// partners of such laws a pebble takes before the law's many-body term engages (< 0: no
-    /// budget, the term never engages). Empty: none (the default).
+    /// Volume budgets of UsesCompaction laws, one per pebble (the law's unit; ExcludedVolume's
+    /// is an area [m^2]): how much compaction measure with partners of such laws a pebble takes
+    /// before the law's many-body term engages (< 0: no budget, the term never engages). Empty:
+    /// none (the default).
     void set_overlap_budgets(std::vector<double> budget) {
         require(budget.empty() || budget.size() == a_.pebble_count(),
                 detail::concat("overlap budgets: ", budget.size(), " given for ", a_.pebble_count(),
@@ -673,7 +674,7 @@ public:
         return overlap_budget_;
     }
     /// Every pebble's summed compaction measure (Law::compaction_measure of each positive
-    /// overlap) with its partners in UsesCompaction laws now [m] (e.g. the as-built budgets:
+    /// overlap) with its partners in UsesCompaction laws now (e.g. the as-built budgets:
     /// set_overlap_budgets(sim.current_overlap_sums())).
     std::vector<double> current_overlap_sums() const {
         std::vector<double> sums;

@@ -50,9 +50,10 @@ struct ContactKinematics {
     double radius_i = 0.0;            ///< [m]
     double radius_j = 0.0;            ///< [m]; 0 for a wall
     double thickness = 1.0;           ///< out-of-plane thickness t [m]
-    /// For laws that use it (UsesCompaction): how far each pebble's summed overlap measure with
-    /// its partners in such laws exceeds its overlap budget [m], >= 0 (0 without a budget),
-    /// and that sum [m]. Filled for pebble pairs only (walls: 0).
+    /// For laws that use it (UsesCompaction): how far each pebble's summed compaction measure
+    /// with its partners in such laws exceeds its budget (the law's unit: ExcludedVolume's is a
+    /// shared area [m^2]), >= 0 (0 without a budget), and that sum. Filled for pebble pairs only
+    /// (walls: 0).
     double compaction_i = 0.0, compaction_j = 0.0;
     double overlap_sum_i = 0.0, overlap_sum_j = 0.0;
 };

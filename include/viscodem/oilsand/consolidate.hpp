@@ -239,10 +239,10 @@ struct AsBuiltReferences {
 };
 
 /// Every bitumen contact that overlaps takes its present overlap as its stress-free reference,
-/// and every bitumen disc its summed overlap as its volume budget (the discs stand for a
-/// continuum: a film carries no force until it is deformed, and it keeps the volume it was built
-/// with). Every grain pair that touches as built (gap below the film's min_gap) is marked dry:
-/// no bitumen between those grains.
+/// and every bitumen disc the area it shares with its partners as its volume budget (the discs
+/// stand for a continuum: a film carries no force until it is deformed, and it keeps the volume it
+/// was built with). Every grain pair that touches as built (gap below the film's min_gap) is marked
+/// dry: no bitumen between those grains.
 template <class Sim>
 AsBuiltReferences set_as_built_references(Sim& sim) {
     AsBuiltReferences n;

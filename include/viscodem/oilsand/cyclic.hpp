@@ -219,7 +219,9 @@ ContactSprings law_springs(const typename Law::Params& p, double omega, const Sp
                          : ContactSprings{};
     } else if constexpr (std::is_same_v<Law, BitumenBurgers>) {
         ContactSprings k = law_springs<Burgers>(p.inner, omega, c);
-        if (c.carries && c.budgeted && c.overlap >= 0.0) k.normal += p.bulk_stiffness;
+        if (c.carries && c.budgeted && c.overlap >= 0.0)
+            k.normal +=
+                BitumenBurgers::bulk_contact_stiffness(p, c.overlap, c.radius_i, c.radius_j);
         return k;
     } else if constexpr (std::is_same_v<Law, SqueezeFilm>) {
         if (!p.enabled || !(-c.overlap < SqueezeFilm::reach(p, c.radius_i, c.radius_j))) return {};

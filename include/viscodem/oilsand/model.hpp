@@ -14,11 +14,11 @@
 //   bitumen  bitumen discs;
 //   wall     walls (linear, frictionless).
 //
-// Warm bitumen is a fluid in shear and nearly incompressible: each disc resists compaction past
-// its as-built summed overlap with the bitumen's bulk stiffness (contact/excluded_volume.hpp),
-// and
-// grains that approach through bitumen meet a squeeze film of the calibrated bitumen
-// (contact/squeeze_film.hpp). Grain pairs that touch dry as built carry no film (linear only).
+// Warm bitumen is a fluid in shear and nearly incompressible: each disc resists losing area past
+// what it shared with its partners as built, with the bitumen's bulk modulus
+// (contact/excluded_volume.hpp), and grains that approach through bitumen meet a squeeze film of
+// the calibrated bitumen (contact/squeeze_film.hpp). Grain pairs that touch dry as built carry no
+// film (linear only).
 //
 //   auto cal = oilsand::calibrate_bitumen(p);            // SYNTHETIC DSR data (data/README.md)
 //   auto laws = oilsand::law_parameters(p, cal, bridge_volume);
@@ -47,7 +47,8 @@ namespace viscodem::oilsand {
 
 using WetLinear = Sum<Linear, Capillary<>>;
 /// Bitumen contacts: Burgers in shear and in normal flow; each bitumen disc resists losing volume
-/// (its summed overlap growing past its as-built one) with the bitumen's bulk stiffness.
+/// (the lens area it shares with its partners growing past its as-built one) with the bitumen's
+/// bulk modulus.
 using BitumenBurgers = ExcludedVolume<Burgers>;
 using WetBurgers = Sum<BitumenBurgers, Capillary<>>;
 /// Grain contacts: the linear spring where the surfaces touch, and a bitumen squeeze film where
@@ -132,8 +133,8 @@ struct OilSandParameters {
     /// 100 kPa and is still 200-2000 x the warm bitumen's shear modulus; the real 2 GPa makes
     /// the discs so heavy under the per-body mass scaling that the 10 degC cases ring
     /// (inertia ratio 0.2-0.3, docs/oil-sand.md, "Bitumen keeps its volume"). Each disc keeps
-    /// its as-built summed overlap with a bulk spring K_b t / (6 sqrt 3)
-    /// (contact/excluded_volume.hpp).
+    /// the area it shares with its partners as built, at the pressure K_b times its area
+    /// strain beyond (contact/excluded_volume.hpp).
     double bitumen_bulk_modulus = 2e8;
     /// Squeeze films between grains that meet through bitumen (contact/squeeze_film.hpp).
     bool films = true;
@@ -262,7 +263,8 @@ inline LawParameters law_parameters(const OilSandParameters& given, const Bitume
         return b;
     };
     const double bulk = BitumenBurgers::bulk_stiffness_for(p.bitumen_bulk_modulus, p.thickness);
-    const BitumenBurgers::Params bb{burgers(c.contacts.bitumen_bitumen), bulk};
+    // Two discs share a lens the bitumen loses once: half of it booked to each (share).
+    const BitumenBurgers::Params bb{burgers(c.contacts.bitumen_bitumen), bulk, 0.02, 0.5};
     const BitumenBurgers::Params bq{burgers(c.contacts.bitumen_quartz), bulk};
     // The film: the bitumen's own shear Burgers fit, scaled by the gap (squeeze_film.hpp), in
     // series with the quartz contact spring; films = false leaves the grain contacts linear.

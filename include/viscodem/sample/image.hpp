@@ -16,22 +16,25 @@
 //   water    not particles. Each 8-connected water region is recorded (area, pixels, the
 //            pebbles it wets, the pairs of wetted pebbles of different bodies within
 //            bridge_gap_px of each other): the candidate liquid bridges. The caller sets the
-//            bridge volume V_b = (total water area x t) / number of bridges (docs/contact-laws.md, docs/parameters.md).
-//            With water_mass_fraction set, water films are first laid on grains
-//            (water_films.hpp) until the map holds that much water by mass: the image resolves
-//            only the larger pockets of the connate water. The films wet their grains' pebbles
-//            and join the water regions, but take no room from the bitumen discs (placed on
+//            bridge volume V_b = (total water area x t) / number of bridges (docs/contact-laws.md,
+//            docs/parameters.md). With water_mass_fraction set, water films are first laid on
+//            grains (water_films.hpp) until the map holds that much water by mass: the image
+//            resolves only the larger pockets of the connate water. The films wet their grains'
+//            pebbles and join the water regions, but take no room from the bitumen discs (placed on
 //            the image's bitumen): their area is booked as water, out of the bitumen;
 //   air      void.
 // Every initial overlap stays within max_overlap (0.2) of the smaller radius for bitumen discs
-// and within quartz_max_overlap (0.05) between quartz pebbles of different grains and at the
-// box edge, so the engine accepts the sample with Settings::max_initial_overlap = max_overlap.
-// Those overlaps are a pre-stress (far above the contact forces of a 100 kPa consolidation):
-// relax them (LocalDamping, walls held) before loading.
-// Phase fractions (MicrographSample::sample_fractions) are particle areas over the box area;
-// with the defaults the shipped 1000 x 750 px image gives quartz 0.661 / 0.662, bitumen
-// 0.297 / 0.306, air 0.019 / 0.009 (sample / image). Thin bitumen films (narrower than about
-// 2 bitumen radii) hold few discs: without water films beside them, bitumen comes out short.
+// (which never cross the box edge: a disc cut to fit the box would lose bitumen) and within
+// quartz_max_overlap (0.05) between quartz pebbles of different grains and at the box edge, so the
+// engine accepts the sample with Settings::max_initial_overlap = max_overlap. Those overlaps are a
+// pre-stress (far above the contact forces of a 100 kPa consolidation): relax them (LocalDamping,
+// walls held) before loading.
+//
+// Phase fractions (MicrographSample::sample_fractions) are particle areas over the box area; with
+// the defaults the shipped 1000 x 750 px image gives quartz 0.661 / 0.662, bitumen 0.297 / 0.306,
+// air 0.019 / 0.009 (sample / image). Thin bitumen films (narrower than about 2 bitumen radii)
+// hold few discs: without water films beside them, bitumen comes out short.
+//
 // Coordinates: x to the right, y up; pixel (px, py) of the (cropped) image, py counted from the
 // top, has its centre at ((px + 0.5) s, (H − py − 0.5) s), s the pixel size. The box is
 // [0, W s] x [0, H s]; no walls are added.
@@ -141,8 +144,8 @@ struct MicrographOptions {
                             .max_dilation = 1.5};
     double bitumen_radius_px = 7.0;    ///< bitumen disc radius [px]: the largest
     double bitumen_min_fraction = 0.3; ///< smallest bitumen disc, as a fraction of the largest
-    /// Largest initial overlap of a bitumen disc (with quartz, another disc or the box edge), as
-    /// a fraction of the smaller radius. Construct the Simulation with
+    /// Largest initial overlap of a bitumen disc (with quartz or another disc; none with the box
+    /// edge), as a fraction of the smaller radius. Construct the Simulation with
     /// Settings::max_initial_overlap >= this. 0.2 keeps the phase fractions of the shipped
     /// image within 1 point; 0.1 leaves the bitumen about 4 points short (thin films between
     /// grains hold few discs). Overlaps are a pre-stress: relax them before loading.
@@ -509,16 +512,17 @@ inline MicrographSample sample_from_micrograph(const RgbImage& phases, const Gre
     // First a hexagonal lattice of radius r_b and spacing a = r_b sqrt(2 pi / sqrt 3): disc area
     // = cell area, so open bitumen keeps its area; lattice neighbours overlap by 0.095 r_b.
     // Then the largest holes left, down to bitumen_min_fraction r_b. A disc goes wherever the
-    // admissible radius (every overlap within max_overlap of the smaller radius, box edges as
-    // walls) allows.
+    // admissible radius (every overlap within max_overlap of the smaller radius, none with the
+    // box edges) allows.
     const double rb = opt.bitumen_radius_px;
     const double target_bitumen = double(count[1]);
     const double reach = 2.0 * rb + opt.quartz_fill.max_radius + opt.quartz_fill.max_dilation;
     detail::DiscGrid bgrid{reach, {}};
     std::vector<PebbleSpec> bdiscs;
     const auto admissible = [&](Vec2 c) {
-        double r = std::min({c.x, c.y, W - c.x, H - c.y}) / (1.0 - m);
-        r = std::min(r, rb);
+        // The box edge is a wall, not a neighbour: a disc crossing it would be cut to fit
+        // before the run (oilsand's clean-up), and the bitumen it held outside the box lost.
+        double r = std::min({c.x, c.y, W - c.x, H - c.y, rb});
         qgrid.near(c, reach, [&](std::uint32_t o) {
             const PebbleSpec& q = qpeb(o);
             r = std::min(r, detail::admissible_radius(q.radius, norm(q.center - c), m));
