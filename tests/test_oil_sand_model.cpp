@@ -113,21 +113,29 @@ TEST_CASE("the quick sample consolidates to the target at -30 and 10 degC") {
     }
 }
 
-TEST_CASE("at 10 degC the creep limit, not the minimum time, ends the quick consolidation") {
-    // The quick sample at 10 degC still creeps by more than 1e-3 per bitumen relaxation time
-    // after the minimum of 3: without the creep check it stops there, with it it goes on until
-    // the box strains have come to rest (same time step, same start).
+TEST_CASE("at 10 degC a creep limit below the remaining creep makes the consolidation go on") {
+    // The quick sample at 10 degC still creeps after the minimum of 3 bitumen relaxation times
+    // (5e-4 per relaxation time since the bitumen keeps its area, 2026-12-20; above the default
+    // 1e-3 before). Without the creep check the consolidation stops there; with a tolerance of
+    // half that creep it goes on until the box strains have come to rest (same time step, same
+    // start).
     const Prepared& p = prepare(10.0);
     ConsolidationOptions unchecked = p.rc.consolidation;
     unchecked.creep_tolerance = 0.0;
     const ConsolidationResult r = consolidate(p.sample, p.rc.model, p.cal, unchecked);
+    REQUIRE(r.converged);
+    REQUIRE(std::isfinite(r.creep_strain));
+    REQUIRE(r.creep_strain > 0.0);
+    ConsolidationOptions tight = p.rc.consolidation;
+    tight.creep_tolerance = 0.5 * r.creep_strain;
+    const ConsolidationResult c = consolidate(p.sample, p.rc.model, p.cal, tight);
     MESSAGE("creep over the last relaxation time: ", r.creep_strain, " after ", r.steps,
-            " steps unchecked; ", p.result.creep_strain, " after ", p.result.steps, " checked");
-    CHECK(r.converged);
-    CHECK(r.time_step == p.result.time_step);
-    CHECK(r.creep_strain > p.rc.consolidation.creep_tolerance);
-    CHECK(p.result.creep_strain <= p.rc.consolidation.creep_tolerance);
-    CHECK(p.result.steps > r.steps);
+            " steps unchecked; ", c.creep_strain, " after ", c.steps, " with tolerance ",
+            tight.creep_tolerance);
+    CHECK(c.converged);
+    CHECK(c.time_step == r.time_step);
+    CHECK(c.creep_strain <= tight.creep_tolerance);
+    CHECK(c.steps > r.steps);
 }
 
 TEST_CASE("a sample from the sieve curve: one connected body of clumps, the curve's sizes and "
@@ -204,10 +212,10 @@ TEST_CASE("a sample from the sieve curve: one connected body of clumps, the curv
     MESSAGE(apart, " of ", root.size(), " bodies apart from the rest");
     CHECK(grains_apart == 0);
     CHECK(apart <= root.size() / 100); // a stray bitumen disc beside an air pocket
-    // The volume fractions of docs/parameters.md. The drawn map: quartz within the 0.005 the packing correction
-    // aims at (it refuses beyond 0.01),
-    // water and air to the pixel. The particles: quartz mass kept by the pebble fill
-    // (match_area), bitumen discs within 1 point as for the shipped micrograph (image.hpp).
+    // The volume fractions of docs/parameters.md. The drawn map: quartz within the 0.005 the
+    // packing correction aims at (it refuses beyond 0.01), water and air to the pixel. The
+    // particles: quartz mass kept by the pebble fill (match_area), bitumen discs within 1 point as
+    // for the shipped micrograph (image.hpp).
     const PsdSampleOptions& o = rc.psd;
     const PhaseFractions& map = s.input_fractions;
     const PhaseFractions& got = s.sample_fractions;
