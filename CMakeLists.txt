@@ -14,6 +14,13 @@ option(VISCODEM_FUZZ "Build the libFuzzer harnesses in fuzz/ (clang only)" OFF)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Boost 1.74 REQUIRED)
 find_package(OpenMP COMPONENTS CXX)
+# The oil-sand study example spreads its cases over MPI ranks where CMake finds MPI (Debian:
+# libopenmpi-dev); without it the study runs in one process. The library itself needs no MPI.
+option(VISCODEM_MPI "Build oil_sand_cyclic with MPI where it is found" ON)
+if(VISCODEM_MPI AND VISCODEM_BUILD_EXAMPLES)
+  set(MPI_CXX_SKIP_MPICXX ON) # the C interface only: no C++ bindings library
+  find_package(MPI COMPONENTS CXX)
+endif()
 # io/vtk.hpp compresses its binary DataArrays with zlib.
 find_package(ZLIB REQUIRED)
 

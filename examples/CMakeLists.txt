@@ -20,3 +20,10 @@ foreach(src IN LISTS VISCODEM_EXAMPLE_MAINS)
   endif()
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/examples)
 endforeach()
+
+# Built with MPI, oil_sand_cyclic hands its tasks to MPI ranks (examples/oil_sand_cyclic/ranks.hpp);
+# without, it refuses to run as one of several ranks (launch.hpp).
+if(MPI_CXX_FOUND AND TARGET oil_sand_cyclic)
+  target_link_libraries(oil_sand_cyclic PRIVATE MPI::MPI_CXX)
+  target_compile_definitions(oil_sand_cyclic PRIVATE VISCODEM_WITH_MPI)
+endif()

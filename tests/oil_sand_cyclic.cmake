@@ -119,3 +119,99 @@ samples_per_cycle = 50\nvtk = false\n")
   set_tests_properties(oil_sand_cyclic_stage_test PROPERTIES FIXTURES_REQUIRED prepared_quick
                        TIMEOUT 300)
 endif()
+
+# A sweep over samples ([[samples]]): each sample's rows, files, report rows and figures, and the
+# first sample's rows equal to a run of it alone (tests/sweep_check.py); and the errors of a bad
+# [[samples]] entry name the entry.
+if(VISCODEM_BUILD_EXAMPLES AND EXISTS /usr/bin/python3)
+  set(_sweep_out ${PROJECT_BINARY_DIR}/oil_sand_cyclic_sweep)
+  add_test(NAME oil_sand_cyclic_sweep
+           COMMAND $<TARGET_FILE:oil_sand_cyclic> --config ${CMAKE_CURRENT_SOURCE_DIR}/sweep_cyclic.toml
+                   --out ${_sweep_out})
+  set_tests_properties(oil_sand_cyclic_sweep PROPERTIES FIXTURES_SETUP sweep_study TIMEOUT 300)
+  add_test(NAME oil_sand_cyclic_sweep_checks
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/sweep_check.py
+                   --program $<TARGET_FILE:oil_sand_cyclic>
+                   --config ${CMAKE_CURRENT_SOURCE_DIR}/sweep_cyclic.toml --out ${_sweep_out}
+                   --plot ${PROJECT_SOURCE_DIR}/examples/oil_sand_cyclic/plot.py
+                   --work ${PROJECT_BINARY_DIR}/oil_sand_cyclic_sweep_check)
+  set_tests_properties(oil_sand_cyclic_sweep_checks PROPERTIES FIXTURES_REQUIRED sweep_study
+                       TIMEOUT 300)
+endif()
+if(VISCODEM_BUILD_EXAMPLES)
+  viscodem_bad_study(sweep_physics_key "" "[[samples]]\nname = \"a\"\nquartz = { friction = 0.2 }\n"
+                     "unknown key 'samples\\[0\\].quartz', a table .*the rest of the physics is \\[sample\\]'s")
+  viscodem_bad_study(sweep_duplicate_name "" "[[samples]]\nname = \"a\"\n[[samples]]\nname = \"a\"\n"
+                     "samples\\[1\\].name \"a\" is another entry's too")
+  viscodem_bad_study(sweep_entry_value "" "[[samples]]\nname = \"a\"\nmicrograph = { crop_x_px = -5 }\n"
+                     "\\(sample 'a'\\): sample.micrograph.crop_x_px must be in \\[0, 1000000\\], got -5 \\(line [0-9]+\\)")
+endif()
+
+# On MPI ranks (docs/oil-sand.md, "On MPI ranks"), where CMake found MPI and oil_sand_cyclic is
+# built with it: the quick study on 2 ranks and on 4 (oversubscribed) writes what the
+# one-process run wrote, figures included, with its cases on more than one rank; so does the
+# sweep; a rank killed while it runs a case is named by rank 0 (mpirun ending the job, and
+# under --enable-recovery); a task that fails is named with its rank. As root, Open MPI wants
+# OMPI_ALLOW_RUN_AS_ROOT and OMPI_ALLOW_RUN_AS_ROOT_CONFIRM (mpi_check.py sets them).
+set(_mpi_root_env OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1)
+if(VISCODEM_BUILD_EXAMPLES AND MPI_CXX_FOUND AND MPIEXEC_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(_mpi_check /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/mpi_check.py
+                 --mpirun ${MPIEXEC_EXECUTABLE} --program $<TARGET_FILE:oil_sand_cyclic>)
+  foreach(_ranks 2 4)
+    set(_over "")
+    if(_ranks GREATER 2)
+      set(_over --oversubscribe)
+    endif()
+    add_test(NAME oil_sand_cyclic_quick_mpi${_ranks}
+             COMMAND ${_mpi_check} same --ranks ${_ranks} ${_over}
+                     --config ${PROJECT_SOURCE_DIR}/examples/oil_sand_cyclic/quick.toml
+                     --serial ${PROJECT_BINARY_DIR}/oil_sand_cyclic_quick
+                     --work ${PROJECT_BINARY_DIR}/oil_sand_cyclic_quick_mpi${_ranks}
+                     --plot ${PROJECT_SOURCE_DIR}/examples/oil_sand_cyclic/plot.py)
+    set_tests_properties(oil_sand_cyclic_quick_mpi${_ranks} PROPERTIES
+                         FIXTURES_REQUIRED oil_sand_cyclic_quick_study TIMEOUT 1500 PROCESSORS 2)
+  endforeach()
+  add_test(NAME oil_sand_cyclic_sweep_mpi2
+           COMMAND ${_mpi_check} same --ranks 2 --config ${CMAKE_CURRENT_SOURCE_DIR}/sweep_cyclic.toml
+                   --serial ${_sweep_out} --work ${PROJECT_BINARY_DIR}/oil_sand_cyclic_sweep_mpi2
+                   --plot ${PROJECT_SOURCE_DIR}/examples/oil_sand_cyclic/plot.py)
+  set_tests_properties(oil_sand_cyclic_sweep_mpi2 PROPERTIES FIXTURES_REQUIRED sweep_study
+                       TIMEOUT 300 PROCESSORS 2)
+  add_test(NAME oil_sand_cyclic_mpi_killed_rank
+           COMMAND ${_mpi_check} kill --config ${CMAKE_CURRENT_SOURCE_DIR}/mpi_kill.toml
+                   --work ${PROJECT_BINARY_DIR}/oil_sand_cyclic_mpi_kill --timeout 240)
+  add_test(NAME oil_sand_cyclic_mpi_killed_rank_recovery
+           COMMAND ${_mpi_check} kill --recovery --config ${CMAKE_CURRENT_SOURCE_DIR}/mpi_kill.toml
+                   --work ${PROJECT_BINARY_DIR}/oil_sand_cyclic_mpi_kill --timeout 240)
+  set_tests_properties(oil_sand_cyclic_mpi_killed_rank oil_sand_cyclic_mpi_killed_rank_recovery
+                       PROPERTIES TIMEOUT 300 PROCESSORS 2 RESOURCE_LOCK mpi_kill_work)
+  # The consolidation that does not converge (oil_sand_cyclic_bad_consolidation_not_converged's
+  # config) on 2 ranks: named with its rank, its cases named as not run.
+  add_test(NAME oil_sand_cyclic_mpi_failed_task
+           COMMAND ${MPIEXEC_EXECUTABLE} -n 2 $<TARGET_FILE:oil_sand_cyclic>
+                   --config ${_bad_dir}/consolidation_not_converged.toml
+                   --out ${_bad_dir}/consolidation_not_converged_mpi)
+  set_tests_properties(oil_sand_cyclic_mpi_failed_task PROPERTIES
+                       ENVIRONMENT "${_mpi_root_env}" TIMEOUT 300 PROCESSORS 2
+                       PASS_REGULAR_EXPRESSION "rank [01], prepare -30 degC: consolidation at -30 degC did not converge in 200 steps.*test -30 degC 10 Hz: not run: prepare -30 degC did not succeed")
+  # A program built without MPI, started by mpiexec as one of 2 ranks, refuses to run
+  # (launch.hpp, as oil_sand_cyclic built without MPI).
+  add_executable(mpi_launch_probe ${CMAKE_CURRENT_SOURCE_DIR}/mpi_launch_probe.cpp)
+  target_link_libraries(mpi_launch_probe PRIVATE viscodem_warnings)
+  add_test(NAME mpi_launch_refused
+           COMMAND ${MPIEXEC_EXECUTABLE} -n 2 $<TARGET_FILE:mpi_launch_probe>)
+  set_tests_properties(mpi_launch_refused PROPERTIES ENVIRONMENT "${_mpi_root_env}" TIMEOUT 120
+                       PASS_REGULAR_EXPRESSION "started by an MPI launcher as one of several processes \\(OMPI_COMM_WORLD_SIZE=2\\), but built without MPI")
+elseif(VISCODEM_BUILD_EXAMPLES)
+  # oil_sand_cyclic built without MPI, where a launcher is installed: it refuses to run as one
+  # of several ranks.
+  find_program(VISCODEM_MPIEXEC NAMES mpiexec mpirun)
+  if(VISCODEM_MPIEXEC)
+    add_test(NAME oil_sand_cyclic_mpi_refused
+             COMMAND ${VISCODEM_MPIEXEC} -n 2 $<TARGET_FILE:oil_sand_cyclic>
+                     --config ${PROJECT_SOURCE_DIR}/examples/oil_sand_cyclic/quick.toml
+                     --out ${PROJECT_BINARY_DIR}/oil_sand_cyclic_mpi_refused)
+    set_tests_properties(oil_sand_cyclic_mpi_refused PROPERTIES ENVIRONMENT "${_mpi_root_env}"
+                         TIMEOUT 120 PASS_REGULAR_EXPRESSION "but built without MPI")
+  endif()
+endif()

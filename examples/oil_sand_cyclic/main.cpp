@@ -5,39 +5,90 @@
 //   out/oil_sand_cyclic
 // Outputs: summary.csv, cycles.csv, history_<T>C_<f>Hz.csv, sample_<T>C.vds, vtk/, report.md
 // (figures: plot.py). All shipped inputs are SYNTHETIC (data/README.md).
+// A config may list several samples ([[samples]]): each is prepared and tested at every
+// temperature and frequency, and its name tags its files and rows.
 // Each consolidation and each case writes a checkpoint under checkpoints/ ([checkpoint] or
 // --checkpoint-every-*); a run killed at any moment and started again with --resume goes on
 // from them, and its outputs equal an uninterrupted run's byte for byte (same thread count;
 // report.md and checks.csv hold wall times). They are removed when the study completes.
+// Built with MPI, `mpirun -n N oil_sand_cyclic ...` spreads the prepares and cases over the
+// ranks (ranks.hpp) and rank 0 writes what one process writes.
 #define VISCODEM_PNG_IMPLEMENTATION
 #include "viscodem/io/png.hpp"
 
+#include <algorithm>
 #include <chrono>
-#include <cmath>
-#include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
-#include <mutex>
-#include <sstream>
+#include <optional>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <CLI/CLI.hpp>
 
+#include "launch.hpp"
 #include "report.hpp"
-#include "viscodem/io/checkpoint.hpp"
+#include "tasks.hpp"
 #include "viscodem/io/config.hpp"
-#include "viscodem/io/sample_file.hpp"
-#include "viscodem/oilsand/consolidate.hpp"
-#include "viscodem/oilsand/cyclic.hpp"
-#include "viscodem/oilsand/run_config.hpp"
+#ifdef VISCODEM_WITH_MPI
+#include "ranks.hpp"
+#endif
 
 using namespace viscodem;
-using flagship::tag;
 namespace fs = std::filesystem;
 
-int main(int argc, char** argv) try {
+namespace {
+
+/// Rank 0's (or the only process's) last step: the outputs, or which tasks failed and why.
+int finish(const flagship::Study& study, const flagship::StudyRun& run,
+           const flagship::Schedule& schedule, const std::vector<flagship::TaskOutcome>& outcomes,
+           const std::string& dir, const std::string& stage,
+           std::vector<flagship::PreparedRecord> earlier, bool mpi,
+           std::chrono::steady_clock::time_point clock0) {
+    flagship::Gathered g = flagship::gather(run, schedule, outcomes, mpi);
+    if (!g.problems.empty()) {
+        for (const std::string& p : g.problems) std::cerr << "oil_sand_cyclic: " << p << "\n";
+        std::cerr << "oil_sand_cyclic: " << g.problems.size() << " of " << run.tasks().size()
+                  << " tasks did not succeed: no summary written (the files written so far are "
+                     "kept)\n";
+        return g.exit_code;
+    }
+    const std::string checkpoint_dir = run.checkpoint_dir();
+    if (stage == "prepare") {
+        fs::remove_all(checkpoint_dir);
+        return 0;
+    }
+    if (stage == "test") g.results.prepared = std::move(earlier);
+    g.results.calibrations = run.calibrations();
+    g.results.sample_sizes = run.sample_sizes();
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - clock0).count();
+    flagship::write_summary(dir, study, g.results.cases);
+    flagship::write_report(dir + "report.md", study, g.results, seconds);
+    fs::remove_all(checkpoint_dir); // the study is complete: nothing to resume
+    std::cout << "wrote " << dir << "summary.csv and report.md in " << seconds << " s\n";
+    for (const flagship::CaseRecord& r : g.results.cases)
+        for (const std::string& w : r.warnings)
+            std::cerr << "oil_sand_cyclic: warning: " << w << " (report.md)\n";
+    return 0;
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+#ifdef VISCODEM_WITH_MPI
+    flagship::mpi::Session mpi(argc, argv);
+    const bool ranks = mpi.size > 1;
+    const int rank = mpi.rank;
+#else
+    if (const auto refusal = flagship::refuse_without_mpi("oil_sand_cyclic")) {
+        std::cerr << *refusal << "\n";
+        return 1;
+    }
+    const bool ranks = false;
+    const int rank = 0;
+#endif
     CLI::App app{"Oil-sand cyclic compression: |E*| and phase angle at several temperatures and "
                  "frequencies"};
     std::string config_path, out_dir = "out/oil_sand_cyclic", stage = "all";
@@ -57,185 +108,96 @@ int main(int argc, char** argv) try {
                    "a checkpoint every S seconds of wall time (0: not by time; default: "
                    "[checkpoint] every_seconds)")
         ->check(CLI::NonNegativeNumber);
-    CLI11_PARSE(app, argc, argv);
+    double rank_timeout = 60.0;
+    app.add_option("--rank-timeout-seconds", rank_timeout,
+                   "under MPI: give up a rank that sends nothing for this long while it holds "
+                   "tasks (it sends every second while it runs)")
+        ->check(CLI::PositiveNumber);
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+        // Every rank parses the same line: one message is enough.
+        return rank == 0 ? app.exit(e) : (e.get_exit_code() ? e.get_exit_code() : 0);
+    }
     const auto clock0 = std::chrono::steady_clock::now();
 
-    Config cfg = Config::load(config_path);
-    flagship::Study study = flagship::read_study(cfg, fs::path(config_path).parent_path());
-    fs::create_directories(out_dir);
+    // Every process reads the config and calibrates the bitumen: each runs any task.
+    flagship::Study study;
+    std::optional<flagship::StudyRun> run;
+    std::vector<flagship::PreparedRecord> earlier;
+    int slots = 1;
     const std::string dir = out_dir + "/";
-
-    // One checkpoint per consolidation and per case, each stamped with the config and its
-    // stage: a resumed run takes only its own.
-    CheckpointOptions checkpoints = study.checkpoint;
-    if (app.count("--checkpoint-every-steps")) checkpoints.every_steps = every_steps;
-    if (every_seconds >= 0.0) checkpoints.every_seconds = every_seconds;
-    checkpoints.resume = resume;
-    const std::uint64_t inputs = oilsand::config_fingerprint(config_path);
-    const std::string checkpoint_dir = dir + "checkpoints/";
-    // A fresh run must not leave an older run's checkpoints for a later --resume to take.
-    if (!resume) fs::remove_all(checkpoint_dir);
-    fs::create_directories(checkpoint_dir);
-    const auto checkpoint_for = [&](const std::string& stage_tag) {
-        CheckpointOptions c = checkpoints;
-        c.path = checkpoint_dir + stage_tag + ".vds";
-        c.fingerprint = fingerprint(stage_tag, inputs);
-        return c;
+    const auto setup = [&] {
+        Config cfg = Config::load(config_path);
+        study = flagship::read_study(cfg, fs::path(config_path).parent_path());
+        fs::create_directories(out_dir);
+        CheckpointOptions checkpoints = study.checkpoint;
+        if (app.count("--checkpoint-every-steps")) checkpoints.every_steps = every_steps;
+        if (every_seconds >= 0.0) checkpoints.every_seconds = every_seconds;
+        checkpoints.resume = resume;
+        run.emplace(study, config_path, dir, stage, resume, checkpoints);
+        // Tasks run `threads` at a time (per rank under MPI), each a serial simulation (a few
+        // hundred bodies do not gain from a threaded force loop). Ranks sharing a node share
+        // its cores.
+        int per_node = 1;
+#ifdef VISCODEM_WITH_MPI
+        per_node = mpi.ranks_on_node;
+#endif
+        slots = study.threads > 0
+                    ? study.threads
+                    : (ranks ? std::max(1, int(std::thread::hardware_concurrency()) / per_node)
+                             : flagship::available_threads());
+        run->calibrate(slots);
+        if (rank != 0) return;
+        // A fresh run must not leave an older run's checkpoints for a later --resume to take.
+        if (!resume) fs::remove_all(run->checkpoint_dir());
+        fs::create_directories(run->checkpoint_dir());
+        // plot.py overlays out/measured.csv: the config's file, or none (not an earlier run's).
+        if (!study.measured_csv.empty()) {
+            const fs::path copy = dir + "measured.csv";
+            if (!(fs::exists(copy) && fs::equivalent(study.measured_csv, copy)))
+                fs::copy_file(study.measured_csv, copy, fs::copy_options::overwrite_existing);
+        } else
+            fs::remove(dir + "measured.csv");
+        if (stage == "test") earlier = run->earlier_prepared();
     };
 
-    // Temperatures are prepared, and cases tested, `threads` at a time: each is a serial
-    // simulation of its own (a few hundred bodies do not gain from a threaded force loop).
-    const int threads = study.threads > 0 ? study.threads : flagship::available_threads();
-    std::mutex print;
-
-    // Every temperature is calibrated first: one outside the DSR data stops the run before
-    // any sample is built.
-    std::vector<oilsand::BitumenCalibration> calibrations(study.temperatures.size());
-    flagship::parallel_for(calibrations.size(), threads, [&](std::size_t k) {
-        oilsand::OilSandParameters m = study.sample.model;
-        m.temperature_C = study.temperatures[k];
+    if (!ranks) {
         try {
-            calibrations[k] = oilsand::calibrate_bitumen(m);
-        } catch (const input_error& e) {
-            throw input_error(detail::concat(config_path,
-                                             ": calibrating the bitumen for temperatures_C entry ",
-                                             m.temperature_C, ": ", e.what()));
+            setup();
+            flagship::Schedule schedule(run->needs());
+            flagship::ScheduleFeed feed(schedule);
+            flagship::run_slots(feed, slots, [&](std::size_t k) { return run->run(k, 0, ""); });
+            return finish(study, *run, schedule, feed.outcomes(), dir, stage, std::move(earlier),
+                          false, clock0);
+        } catch (const std::exception& e) {
+            std::cerr << "oil_sand_cyclic: " << e.what() << "\n";
+            return 1;
         }
-    });
-    // plot.py overlays out/measured.csv: the config's file, or none (not an earlier run's).
-    if (!study.measured_csv.empty()) {
-        const fs::path copy = dir + "measured.csv";
-        if (!(fs::exists(copy) && fs::equivalent(study.measured_csv, copy)))
-            fs::copy_file(study.measured_csv, copy, fs::copy_options::overwrite_existing);
-    } else
-        fs::remove(dir + "measured.csv");
-
-    std::vector<flagship::Prepared> prepared(study.temperatures.size());
-    flagship::parallel_for(prepared.size(), threads, [&](std::size_t k) {
-        const double T = study.temperatures[k];
-        oilsand::RunConfig rc = study.sample;
-        rc.model.temperature_C = T;
-        const oilsand::BitumenCalibration& cal = calibrations[k];
-        const std::string file = dir + "sample_" + tag(T) + ".vds";
-        flagship::Prepared p;
-        p.temperature = T;
-        p.calibration = cal;
-        if (stage != "test") {
-            rc.consolidation.history_csv = dir + "consolidation_" + tag(T) + ".csv";
-            const CheckpointOptions checkpoint = checkpoint_for("consolidation_" + tag(T));
-            if (resume && fs::exists(checkpoint.path)) {
-                std::lock_guard lock(print);
-                std::cout << "prepare " << T << " degC: resuming from " << checkpoint.path
-                          << std::endl;
-            }
-            oilsand::OilSandSample sample = oilsand::build_sample(rc);
-            p.built = true;
-            p.map_fractions = sample.input_fractions;
-            p.drawn_fractions = sample.drawn_fractions;
-            p.water_film_pixels = sample.water_film_pixels;
-            p.particle_fractions = sample.sample_fractions;
-            p.disc_fractions = sample.sample_fractions;
-            const double film = sample.water_film_volume /
-                                (sample.assembly.thickness * (sample.upper.x - sample.lower.x) *
-                                 (sample.upper.y - sample.lower.y));
-            p.disc_fractions.bitumen += film;
-            p.disc_fractions.water -= film;
-            const oilsand::ConsolidationResult r = oilsand::consolidate(
-                std::move(sample), rc.model, cal, rc.consolidation, checkpoint);
-            save_sample(r.state, file);
-            flagship::write_prepared(dir + "prepared_" + tag(T) + ".toml", r,
-                                     study.sample_fingerprint);
-            std::lock_guard lock(print);
-            std::cout << "prepare " << T
-                      << " degC: " << (r.converged ? "consolidated" : "NOT converged") << " in "
-                      << r.steps << " steps, " << r.wall_seconds << " s" << std::endl;
-            // A sample that is not at the consolidation stress would creep into the test.
-            if (!r.converged)
-                throw std::runtime_error(detail::concat(
-                    "consolidation at ", T, " degC did not converge in ", r.steps,
-                    " steps (wall stresses ", r.wall_stress.bottom, ", ", r.wall_stress.right, ", ",
-                    r.wall_stress.top, ", ", r.wall_stress.left, " Pa against ",
-                    rc.consolidation.target_stress, " Pa, box strains creeping ",
-                    std::isfinite(r.creep_strain)
-                        ? detail::concat(r.creep_strain, " over the last bitumen relaxation time")
-                        : std::string("unmeasured: the run was shorter than one bitumen "
-                                      "relaxation time"),
-                    " against creep_tolerance ", rc.consolidation.creep_tolerance,
-                    "): raise [sample.consolidation] max_steps or loosen its tolerance or "
-                    "creep_tolerance (",
-                    file, " and ", rc.consolidation.history_csv, " are kept)"));
-            p.consolidation = r;
-        }
-        p.bridge_volume = flagship::read_bridge_volume(dir + "prepared_" + tag(T) + ".toml",
-                                                       study.sample_fingerprint);
-        p.bitumen_area_change =
-            flagship::read_bitumen_area_change(dir + "prepared_" + tag(T) + ".toml");
-        p.state = load_sample(file);
-        prepared[k] = std::move(p);
-    });
-    if (stage == "prepare") {
-        fs::remove_all(checkpoint_dir);
+    }
+#ifdef VISCODEM_WITH_MPI
+    if (const int code = flagship::mpi::together(mpi, setup)) return code;
+    const std::string prefix = detail::concat("rank ", rank, ": ");
+    const auto run_task = [&](std::size_t k) { return run->run(k, rank, prefix); };
+    if (rank != 0) {
+        flagship::mpi::work(slots, run_task);
         return 0;
     }
-
-    std::vector<oilsand::LawParameters> laws;
-    for (const flagship::Prepared& p : prepared) {
-        auto m = study.sample.model;
-        m.temperature_C = p.temperature;
-        laws.push_back(oilsand::law_parameters(m, p.calibration, p.bridge_volume));
+    try {
+        std::cout << "oil_sand_cyclic: " << run->tasks().size() << " tasks on " << mpi.size
+                  << " ranks, " << slots << " at a time on rank 0" << std::endl;
+        flagship::Schedule schedule(run->needs());
+        flagship::ScheduleFeed feed(schedule);
+        const std::vector<int> lost =
+            flagship::mpi::manage(*run, feed, mpi.size, slots, rank_timeout, run_task);
+        const int code = finish(study, *run, schedule, feed.outcomes(), dir, stage,
+                                std::move(earlier), true, clock0);
+        if (!lost.empty()) MPI_Abort(MPI_COMM_WORLD, code ? code : 3); // they cannot finalise
+        return code;
+    } catch (const std::exception& e) {
+        std::cerr << "oil_sand_cyclic: " << e.what() << "\n";
+        MPI_Abort(MPI_COMM_WORLD, 1);
     }
-    const std::size_t nf = study.frequencies.size();
-    std::vector<flagship::CaseRow> rows(prepared.size() * nf);
-    flagship::parallel_for(rows.size(), threads, [&](std::size_t k) {
-        const flagship::Prepared& p = prepared[k / nf];
-        const double f = study.frequencies[k % nf];
-        oilsand::CyclicOptions o = study.cyclic;
-        o.frequency = f;
-        o.amplitude = study.amplitudes[k / nf];
-        o.history_csv = dir + "history_" + tag(p.temperature, f) + ".csv";
-        const CheckpointOptions checkpoint = checkpoint_for("case_" + tag(p.temperature, f));
-        if (resume && fs::exists(checkpoint.path)) {
-            std::lock_guard lock(print);
-            std::cout << "test " << p.temperature << " degC " << f << " Hz: resuming from "
-                      << checkpoint.path << std::endl;
-        }
-        if (study.vtk) {
-            o.vtk_dir = dir + "vtk";
-            o.vtk_prefix = tag(p.temperature, f);
-        }
-        const oilsand::CyclicCase c =
-            oilsand::run_cyclic_case(p.state, laws[k / nf], o, checkpoint);
-        rows[k] = {p.temperature, c, p.bitumen_area_change};
-        std::lock_guard lock(print);
-        std::printf("test %g degC %g Hz: |E*| = %.4g Pa (lsq %.4g), phi = %.2f deg (lsq %.2f), "
-                    "mass x%.3g (body max %.3g), dt/dt_crit %.2f, T/Tn %.1f, inertia %.2g, "
-                    "energy error %.2g, %zu mass rescalings (mass x%.3g at the end), "
-                    "bitumen area %+.2f %% (consolidation %+.2f %%), %zu steps, %.1f s\n",
-                    p.temperature, f, c.summary.peak_modulus_detrended.mean, c.summary.lsq.modulus,
-                    c.summary.peak_phase_deg.mean, c.summary.lsq.phase_deg, c.mass_scaling,
-                    c.mass_scaling_max, c.dt_over_dt_crit, c.load_period_over_natural,
-                    c.inertia_ratio, c.energy_balance_error, c.mass_rescalings,
-                    c.mass_scaling_final,
-                    100.0 * oilsand::relative_change(c.bitumen_area_start, c.bitumen_area_end),
-                    100.0 * p.bitumen_area_change, c.steps, c.wall_seconds);
-        std::fflush(stdout);
-    });
-    const double seconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - clock0).count();
-    flagship::write_summary(dir, rows);
-    flagship::write_report(dir + "report.md", study, prepared, rows, seconds);
-    fs::remove_all(checkpoint_dir); // the study is complete: nothing to resume
-    std::cout << "wrote " << dir << "summary.csv and report.md in " << seconds << " s\n";
-    for (const flagship::CaseRow& r : rows)
-        for (const std::string& f : flagship::failed_checks(r.result))
-            std::cerr << "oil_sand_cyclic: warning: " << r.temperature << " degC, "
-                      << r.result.frequency << " Hz: " << f << " (report.md)\n";
+#endif
     return 0;
-} catch (const viscodem::instability_error& e) {
-    std::cerr << "oil_sand_cyclic: unstable run stopped: " << e.what()
-              << "\n(the files written so far are kept)\n";
-    return 2;
-} catch (const std::exception& e) {
-    std::cerr << "oil_sand_cyclic: " << e.what() << "\n";
-    return 1;
 }

@@ -8,6 +8,10 @@ hysteresis.png       stress-strain loops per frequency
 hysteresis_detrended.png  every cycle's loop with its creep chord removed, per temperature and
                      frequency (the conditioning cycles dotted)
 temperature.png      |E*| and phase angle vs temperature per frequency (three or more temperatures)
+A sweep over samples (summary.csv with a sample column, the config's [[samples]]) draws the
+first four per sample (strain_response_<sample>.png, ...), and modulus_phase.png and
+temperature.png as the mean over the samples with bars from the lowest to the highest sample
+(each sample a thin line): the spread across samples.
 Cases that fail one of report.md's checks (checks.csv, failed_checks) are drawn with open markers:
 their |E*| and phase are not measurements of the material.
 All inputs of the study are SYNTHETIC (data/README.md); the figures say so.
@@ -27,18 +31,24 @@ NOTE = "ViscoDEM, SYNTHETIC inputs (data/README.md)"
 
 
 def read(path):
+    """A CSV's rows, numbers as floats; the sample column (a sweep's) stays text."""
     with open(path) as f:
         rows = [r for r in f if not r.startswith("#")]
     reader = csv.DictReader(rows)
-    return [{k: float(v) for k, v in r.items()} for r in reader]
+    return [{k: v if k == "sample" else float(v) for k, v in r.items()} for r in reader]
+
+
+def case_key(r):
+    return (r.get("sample", ""), r["temperature_C"], r["frequency_Hz"])
 
 
 def histories(out):
+    """Each case's history by (sample, T, f); the sample is "" outside a sweep."""
     cases = {}
     for path in glob.glob(os.path.join(out, "history_*C_*Hz.csv")):
-        m = re.search(r"history_(-?[\d.]+)C_([\d.]+)Hz\.csv$", path)
+        m = re.search(r"history_(?:(.+)_)?(-?[\d.]+)C_([\d.]+)Hz\.csv$", os.path.basename(path))
         if m:
-            cases[(float(m.group(1)), float(m.group(2)))] = read(path)
+            cases[(m.group(1) or "", float(m.group(2)), float(m.group(3)))] = read(path)
     return cases
 
 
@@ -46,14 +56,13 @@ def failed_cases(out):
     path = os.path.join(out, "checks.csv")
     if not os.path.exists(path):
         return set()
-    return {(r["temperature_C"], r["frequency_Hz"]) for r in read(path)
-            if r.get("failed_checks", 0) > 0}
+    return {case_key(r) for r in read(path) if r.get("failed_checks", 0) > 0}
 
 
 def plot_cases(ax, rows, x, y, style, label, failed, **kw):
     """A line through every case; open markers on the cases that fail a check."""
     line = ax.plot([x(r) for r in rows], [y(r) for r in rows], style, label=label, **kw)[0]
-    bad = [r for r in rows if (r["temperature_C"], r["frequency_Hz"]) in failed]
+    bad = [r for r in rows if case_key(r) in failed]
     if bad:
         ax.plot([x(r) for r in bad], [y(r) for r in bad], line.get_marker(), ls="none",
                 color=line.get_color(), markerfacecolor="white", zorder=3)
@@ -108,13 +117,13 @@ def detrended_cycles(h, f):
     return loops
 
 
-def plot_detrended_loops(out, summary, cases, temps, freqs):
+def plot_detrended_loops(out, summary, cases, temps, freqs, sample="", suffix=""):
     skip = skipped_cycles(out)
     fig, axes = plt.subplots(len(temps), len(freqs), figsize=(3.2 * len(freqs), 3.0 * len(temps)),
                              squeeze=False)
     for row, t in zip(axes, temps):
         for ax, f in zip(row, freqs):
-            h = cases.get((t, f))
+            h = cases.get((sample, t, f))
             s = [r for r in summary if r["temperature_C"] == t and r["frequency_Hz"] == f]
             if not h or not s:
                 ax.set_visible(False)
@@ -132,25 +141,20 @@ def plot_detrended_loops(out, summary, cases, temps, freqs):
             ax.set_xlabel("strain - creep chord [microstrain]", fontsize=8)
             ax.set_ylabel("stress [kPa]", fontsize=8)
             ax.legend(fontsize=6)
-    fig.suptitle("Hysteresis loops, each cycle's creep removed\n" + NOTE, fontsize=9)
+    of = f"sample {sample}: " if sample else ""
+    fig.suptitle(of + "Hysteresis loops, each cycle's creep removed\n" + NOTE, fontsize=9)
     fig.tight_layout()
-    fig.savefig(os.path.join(out, "hysteresis_detrended.png"), dpi=120)
+    fig.savefig(os.path.join(out, f"hysteresis_detrended{suffix}.png"), dpi=120)
 
 
-def main():
-    out = sys.argv[1] if len(sys.argv) > 1 else "out/oil_sand_cyclic"
-    # The run copies the config's measured_csv here (and removes an old one when none is given).
-    measured = sys.argv[2] if len(sys.argv) > 2 else os.path.join(out, "measured.csv")
-    summary = read(os.path.join(out, "summary.csv"))
-    cases = histories(out)
-    temps = sorted({r["temperature_C"] for r in summary})
-    freqs = sorted({r["frequency_Hz"] for r in summary}, reverse=True)
-
+def plot_case_figures(out, summary, cases, temps, freqs, sample="", suffix=""):
+    """strain_response, hysteresis and hysteresis_detrended of one sample's cases."""
+    of = f"sample {sample}: " if sample else ""
     fig, axes = plt.subplots(len(temps), 1, figsize=(8, 3.2 * len(temps)), squeeze=False)
     for ax, t in zip(axes[:, 0], temps):
         twin = ax.twinx()
         for f in freqs:
-            h = cases.get((t, f))
+            h = cases.get((sample, t, f))
             if not h:
                 continue
             time = [r["time_s"] for r in h]
@@ -161,11 +165,103 @@ def main():
         twin.set_ylabel("applied stress [kPa] (grey)")
         ax.set_title(f"{t:g} degC")
         ax.legend(fontsize=8)
-    fig.suptitle("Strain response to haversine stress (compression positive)\n" + NOTE, fontsize=9)
+    fig.suptitle(of + "Strain response to haversine stress (compression positive)\n" + NOTE,
+                 fontsize=9)
     fig.tight_layout()
-    fig.savefig(os.path.join(out, "strain_response.png"), dpi=120)
+    fig.savefig(os.path.join(out, f"strain_response{suffix}.png"), dpi=120)
 
+    fig, axes = plt.subplots(1, len(freqs), figsize=(3.2 * len(freqs), 3.4), squeeze=False)
+    for ax, f in zip(axes[0], freqs):
+        for t in temps:
+            h = cases.get((sample, t, f))
+            if not h:
+                continue
+            ax.plot([1e6 * r["strain"] for r in h], [1e-3 * r["stress_Pa"] for r in h], lw=0.8,
+                    label=f"{t:g} degC")
+        ax.set_title(f"{f:g} Hz")
+        ax.set_xlabel("strain [microstrain]")
+        ax.set_ylabel("stress [kPa]")
+        ax.legend(fontsize=7)
+    fig.suptitle(of + "Hysteresis loops\n" + NOTE, fontsize=9)
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, f"hysteresis{suffix}.png"), dpi=120)
+
+    plot_detrended_loops(out, summary, cases, temps, freqs, sample, suffix)
+
+
+def plot_measured(a1, a2, measured):
+    """The measured |E*| and phase (the config's measured_csv), if given."""
+    if measured and os.path.exists(measured):
+        m = read(measured)
+        for t in sorted({r["temperature_C"] for r in m}):
+            rs = sorted((r for r in m if r["temperature_C"] == t), key=lambda r: r["frequency_Hz"])
+            a1.plot([r["frequency_Hz"] for r in rs], [r["dynamic_modulus_Pa"] for r in rs], "k^",
+                    label=f"{t:g} degC, measured")
+            a2.plot([r["frequency_Hz"] for r in rs], [r["phase_angle_deg"] for r in rs], "k^",
+                    label=f"{t:g} degC, measured")
+
+
+def plot_spread(out, summary, samples, temps, freqs, failed, measured):
+    """modulus_phase.png and temperature.png of a sweep: per group (a temperature, or a
+    frequency), the mean over the samples with bars from the lowest to the highest, and each
+    sample as a thin line (open markers: cases that fail a check)."""
+
+    def spread(x_key, xs, group_key, group, style, label, a1, a2):
+        for ax, col in ((a1, "dynamic_modulus_lsq_Pa"), (a2, "phase_angle_lsq_deg")):
+            points = []
+            for x in xs:
+                v = [r[col] for r in summary if r[x_key] == x and r[group_key] == group]
+                if v:
+                    points.append((x, sum(v) / len(v), min(v), max(v)))
+            if not points:
+                continue
+            line = ax.errorbar([p[0] for p in points], [p[1] for p in points],
+                               yerr=[[p[1] - p[2] for p in points], [p[3] - p[1] for p in points]],
+                               fmt=style, capsize=3,
+                               label=f"{label}: mean of {len(samples)} samples, min-max")[0]
+            for s in samples:
+                rs = sorted((r for r in summary if r["sample"] == s and r[group_key] == group),
+                            key=lambda r: r[x_key])
+                plot_cases(ax, rs, lambda r: r[x_key], lambda r: r[col], ".-", None, failed,
+                           color=line.get_color(), lw=0.5, alpha=0.5, markersize=3)
+
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4))
+    for t in temps:
+        spread("frequency_Hz", sorted(freqs), "temperature_C", t, "s-", f"{t:g} degC", a1, a2)
+    mark_failed_legend((a1, a2), failed)
+    plot_measured(a1, a2, measured)
+    finish_modulus_phase(fig, a1, a2, "frequency [Hz]",
+                         "Dynamic modulus and phase angle (lsq) across samples: "
+                         + ", ".join(samples), os.path.join(out, "modulus_phase.png"))
+    if len(temps) < 3:
+        return
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4))
+    for f in freqs:
+        spread("temperature_C", temps, "frequency_Hz", f, "s-", f"{f:g} Hz", a1, a2)
+    mark_failed_legend((a1, a2), failed)
+    finish_modulus_phase(fig, a1, a2, "temperature [degC]",
+                         "Dynamic modulus and phase angle (lsq) vs temperature across samples",
+                         os.path.join(out, "temperature.png"))
+
+
+def main():
+    out = sys.argv[1] if len(sys.argv) > 1 else "out/oil_sand_cyclic"
+    # The run copies the config's measured_csv here (and removes an old one when none is given).
+    measured = sys.argv[2] if len(sys.argv) > 2 else os.path.join(out, "measured.csv")
+    summary = read(os.path.join(out, "summary.csv"))
+    cases = histories(out)
+    temps = sorted({r["temperature_C"] for r in summary})
+    freqs = sorted({r["frequency_Hz"] for r in summary}, reverse=True)
     failed = failed_cases(out)
+    if summary and "sample" in summary[0]:
+        samples = list(dict.fromkeys(r["sample"] for r in summary))
+        for s in samples:
+            rows = [r for r in summary if r["sample"] == s]
+            plot_case_figures(out, rows, cases, temps, freqs, s, "_" + s)
+        plot_spread(out, summary, samples, temps, freqs, failed, measured)
+        return
+    plot_case_figures(out, summary, cases, temps, freqs)
+
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4))
 
     def frequency(r):
@@ -178,34 +274,9 @@ def main():
             plot_cases(ax, rs, frequency, lambda r: r[peak], "o-", f"{t:g} degC, peak", failed)
             plot_cases(ax, rs, frequency, lambda r: r[lsq], "s--", f"{t:g} degC, lsq", failed)
     mark_failed_legend((a1, a2), failed)
-    if measured and os.path.exists(measured):
-        m = read(measured)
-        for t in sorted({r["temperature_C"] for r in m}):
-            rs = sorted((r for r in m if r["temperature_C"] == t), key=lambda r: r["frequency_Hz"])
-            a1.plot([r["frequency_Hz"] for r in rs], [r["dynamic_modulus_Pa"] for r in rs], "k^",
-                    label=f"{t:g} degC, measured")
-            a2.plot([r["frequency_Hz"] for r in rs], [r["phase_angle_deg"] for r in rs], "k^",
-                    label=f"{t:g} degC, measured")
+    plot_measured(a1, a2, measured)
     finish_modulus_phase(fig, a1, a2, "frequency [Hz]", "Dynamic modulus and phase angle",
                          os.path.join(out, "modulus_phase.png"))
-
-    fig, axes = plt.subplots(1, len(freqs), figsize=(3.2 * len(freqs), 3.4), squeeze=False)
-    for ax, f in zip(axes[0], freqs):
-        for t in temps:
-            h = cases.get((t, f))
-            if not h:
-                continue
-            ax.plot([1e6 * r["strain"] for r in h], [1e-3 * r["stress_Pa"] for r in h], lw=0.8,
-                    label=f"{t:g} degC")
-        ax.set_title(f"{f:g} Hz")
-        ax.set_xlabel("strain [microstrain]")
-        ax.set_ylabel("stress [kPa]")
-        ax.legend(fontsize=7)
-    fig.suptitle("Hysteresis loops\n" + NOTE, fontsize=9)
-    fig.tight_layout()
-    fig.savefig(os.path.join(out, "hysteresis.png"), dpi=120)
-
-    plot_detrended_loops(out, summary, cases, temps, freqs)
 
     if len(temps) < 3:
         return

@@ -1,5 +1,8 @@
 #pragma once
 // The flagship's config and outputs: what the study is, and how its results are written.
+#include <algorithm>
+#include <array>
+#include <cctype>
 #include <cmath>
 #include <complex>
 #include <cstddef>
@@ -10,6 +13,7 @@
 #include <map>
 #include <mutex>
 #include <numbers>
+#include <set>
 #include <sstream>
 #include <string>
 #include <utility>
@@ -39,8 +43,21 @@ inline oilsand::CyclicOptions study_cyclic_defaults() {
     return c;
 }
 
+/// One digital sample of the study: [sample], or in a sweep one [[samples]] entry laid over it.
+struct SampleSpec {
+    std::string name; ///< the entry's name; empty without [[samples]]
+    oilsand::RunConfig run;
+    /// FNV-1a of the sample's table as read (canonical text): a saved sample belongs to this
+    /// config only if its prepared_<T>C.toml has the same.
+    std::string fingerprint;
+};
+
 struct Study {
-    oilsand::RunConfig sample;                               ///< [sample]: oil_sand_sample's keys
+    oilsand::RunConfig sample; ///< [sample]: oil_sand_sample's keys (in a sweep, the first's)
+    /// The samples, each prepared at every temperature and tested at every frequency: [sample]
+    /// alone, or the [[samples]] entries (a sweep; `name` then tags their files and rows).
+    std::vector<SampleSpec> samples;
+    bool sweep = false; ///< [[samples]] given: outputs carry a sample column
     oilsand::CyclicOptions cyclic = study_cyclic_defaults(); ///< frequency set per case
     std::vector<double> temperatures{-30.0, 10.0};
     std::vector<double> frequencies{10.0, 7.0, 5.0, 3.0};
@@ -50,9 +67,6 @@ struct Study {
     int threads = 0; ///< cases (and temperatures) run at once; 0: one per core
     std::string
         measured_csv; ///< optional temperature_C,frequency_Hz,dynamic_modulus_Pa,phase_angle_deg
-    /// FNV-1a of the [sample] table's canonical text: a saved sample belongs to this config only
-    /// if its prepared_<T>C.toml has the same.
-    std::string sample_fingerprint;
     /// [checkpoint]: how often each consolidation and each case writes its checkpoint.
     CheckpointOptions checkpoint;
 };
@@ -64,6 +78,107 @@ inline std::string tag(double temperature, double frequency = -1.0) {
     if (frequency > 0.0) s << "_" << frequency << "Hz";
     return s.str();
 }
+/// The same for a sample of a sweep: its name first (none without [[samples]]).
+inline std::string tag(const std::string& sample, double temperature, double frequency = -1.0) {
+    return sample.empty() ? tag(temperature, frequency)
+                          : sample + "_" + tag(temperature, frequency);
+}
+
+/// The [[samples]] keys: what makes one digital sample differ from another (its image, crop,
+/// seeds). The physics, the rest of [sample], is the study's: the same for every sample, so
+/// that their spread is the spread of samples.
+inline constexpr std::array<const char*, 6> sample_source_keys{
+    "image_png", "labels_png", "meta_json", "pixel_size_m", "psd_csv", "quick"};
+inline constexpr std::array<const char*, 2> sample_source_tables{"micrograph", "psd"};
+
+namespace internal {
+/// `top` laid over `base`: its keys replace base's, sub-tables merged key by key. A key moved
+/// in keeps its own line (toml++ copies a key's source, not a value's).
+inline void lay_over(toml::table& base, const toml::table& top) {
+    for (const auto& [k, v] : top) {
+        if (const auto* sub = v.as_table(); sub && base[k].is_table()) {
+            lay_over(*base[k].as_table(), *sub);
+            continue;
+        }
+        base.erase(k);
+        base.insert(k, v);
+    }
+}
+
+inline std::string fnv1a_hex(const std::string& text) {
+    std::uint64_t h = 1469598103934665603ull;
+    for (unsigned char ch : text) h = (h ^ ch) * 1099511628211ull;
+    std::ostringstream hex;
+    hex << std::hex << h;
+    return hex.str();
+}
+
+/// The [[samples]] entries of cfg, each laid over [sample] (`base`, the [sample] table as
+/// written) and read as a sample of its own.
+inline std::vector<SampleSpec> read_sweep_samples(Config& cfg, const toml::table& base,
+                                                  const std::filesystem::path& folder) {
+    const toml::node* list = cfg.take("samples");
+    const toml::array* entries = list ? list->as_array() : nullptr;
+    if (!entries || entries->empty() || !entries->is_array_of_tables())
+        throw cfg.key_error("samples", "samples must be a non-empty array of tables ([[samples]] "
+                                       "entries, each with a name)");
+    std::vector<SampleSpec> out;
+    std::set<std::string> names;
+    for (std::size_t k = 0; k < entries->size(); ++k) {
+        const toml::table& entry = *entries->get(k)->as_table();
+        const std::string at = viscodem::detail::concat("samples[", k, "]");
+        Config e = Config::of(entry, cfg.where(), at + ".");
+        SampleSpec spec;
+        spec.name = e.get<std::string>("name");
+        const bool valid = !spec.name.empty() && spec.name.size() <= 64 &&
+                           std::isalpha(static_cast<unsigned char>(spec.name[0])) &&
+                           std::all_of(spec.name.begin(), spec.name.end(), [](unsigned char c) {
+                               return std::isalnum(c) || c == '_' || c == '-';
+                           });
+        if (!valid)
+            throw e.key_error(
+                "name", viscodem::detail::concat(at,
+                                                 ".name must be 1-64 letters, digits, '_' or '-', "
+                                                 "starting with a letter (it names files), got \"",
+                                                 spec.name, "\""));
+        if (!names.insert(spec.name).second)
+            throw e.key_error("name", viscodem::detail::concat(
+                                          at, ".name \"", spec.name,
+                                          "\" is another entry's too: their files would clash"));
+        for (const char* key : sample_source_keys) (void)e.take(key);
+        for (const char* key : sample_source_tables) (void)e.take(key);
+        try {
+            e.finish();
+        } catch (const input_error& error) {
+            throw input_error(viscodem::detail::concat(
+                error.what(), "\n", cfg.where(),
+                ": a [[samples]] entry takes name, image_png, labels_png, meta_json, pixel_size_m, "
+                "psd_csv, quick and the tables micrograph and psd; the rest of the physics is "
+                "[sample]'s, the same for every sample"));
+        }
+        toml::table merged = base;
+        // A sample of another image or sieve curve takes none of [sample]'s source, nor the
+        // crop of its image.
+        if (entry.contains("image_png") || entry.contains("psd_csv")) {
+            for (const char* key : sample_source_keys) merged.erase(key);
+            if (toml::table* crop = merged["micrograph"].as_table())
+                for (const char* key :
+                     {"crop_x_px", "crop_y_px", "crop_width_px", "crop_height_px"})
+                    crop->erase(key);
+        }
+        toml::table top = entry;
+        top.erase("name");
+        lay_over(merged, top);
+        Config sample = Config::of(
+            std::move(merged), viscodem::detail::concat(cfg.where(), " (sample '", spec.name, "')"),
+            "sample.");
+        spec.fingerprint = fnv1a_hex(sample.canonical_text());
+        spec.run = oilsand::read_run_config(sample, folder);
+        out.push_back(std::move(spec));
+    }
+    return out;
+}
+} // namespace internal
 
 inline Study read_study(Config& cfg, const std::filesystem::path& base) {
     Study s;
@@ -161,14 +276,15 @@ inline Study read_study(Config& cfg, const std::filesystem::path& base) {
         throw input_error(detail::concat(cfg.where(), ": ", sample.path("checkpoint"),
                                          " belongs at the top level: give [checkpoint]"));
     s.checkpoint = oilsand::read_checkpoint_options(cfg);
-    {
-        std::uint64_t h = 1469598103934665603ull;
-        for (unsigned char ch : sample.canonical_text()) h = (h ^ ch) * 1099511628211ull;
-        std::ostringstream hex;
-        hex << std::hex << h;
-        s.sample_fingerprint = hex.str();
+    s.sweep = cfg.has("samples");
+    if (s.sweep) {
+        s.samples = internal::read_sweep_samples(cfg, sample.as_toml(), base);
+        sample.take_all(); // read through each sample above
+    } else {
+        s.samples.push_back({"", oilsand::read_run_config(sample, base),
+                             internal::fnv1a_hex(sample.canonical_text())});
     }
-    s.sample = oilsand::read_run_config(sample, base);
+    s.sample = s.samples.front().run;
     cfg.finish();
     return s;
 }
@@ -200,6 +316,7 @@ void parallel_for(std::size_t n, int threads, Fn&& fn) {
 }
 
 struct Prepared {
+    std::string sample; ///< its name in a sweep, else empty
     double temperature = 0.0;
     oilsand::BitumenCalibration calibration;
     oilsand::ConsolidationResult consolidation; ///< filled when prepared in this run
@@ -262,6 +379,7 @@ inline double read_bridge_volume(const std::string& path, const std::string& sam
 }
 
 struct CaseRow {
+    std::string sample; ///< its name in a sweep, else empty
     double temperature = 0.0;
     oilsand::CyclicCase result;
     /// The signed relative change of the bitumen's area from as built to consolidated.
@@ -289,118 +407,199 @@ inline std::pair<double, double> mass_percent(const viscodem::PhaseFractions& f,
     return {100.0 * f.bitumen * m.bitumen_density / total, 100.0 * f.water * water_density / total};
 }
 
-inline void write_summary(const std::string& dir, const std::vector<CaseRow>& rows) {
-    CsvWriter summary(dir + "summary.csv",
-                      {"temperature_C", "frequency_Hz", "dynamic_modulus_Pa", "phase_angle_deg",
-                       "dynamic_modulus_lsq_Pa", "phase_angle_lsq_deg", "loop_area_J_per_m3",
-                       "dissipated_energy_J_per_m3", "cycles", "bitumen_area_change_consolidation",
-                       "bitumen_area_change_test"});
-    CsvWriter checks(dir + "checks.csv", {"temperature_C",
-                                          "frequency_Hz",
-                                          "mass_scaling",
-                                          "mass_scaling_max",
-                                          "platen_mass_kg",
-                                          "time_step_s",
-                                          "dt_over_dt_crit",
-                                          "load_period_over_natural_period",
-                                          "axial_stiffness_N_per_m",
-                                          "inertia_ratio",
-                                          "platen_work_J",
-                                          "stored_plus_dissipated_J",
-                                          "mass_rescaling_loss_J",
-                                          "energy_balance_error",
-                                          "mass_rescalings",
-                                          "mass_scaling_final",
-                                          "amplitude_stress_Pa",
-                                          "strain_amplitude",
-                                          "strain_second_harmonic",
-                                          "strain_third_harmonic",
-                                          "strain_fit_residual",
-                                          "peak_phase_bound_deg",
-                                          "loop_dissipation_mismatch",
-                                          "failed_checks",
-                                          "steps",
-                                          "wall_s"});
-    for (const CaseRow& r : rows) {
-        const auto& c = r.result;
-        checks.row({r.temperature,
-                    c.frequency,
-                    c.mass_scaling,
-                    c.mass_scaling_max,
-                    c.platen_mass,
-                    c.time_step,
-                    c.dt_over_dt_crit,
-                    c.load_period_over_natural,
-                    c.axial_stiffness,
-                    c.inertia_ratio,
-                    c.platen_work,
-                    c.stored_change + c.dissipated,
-                    c.rescaling_loss,
-                    c.energy_balance_error,
-                    double(c.mass_rescalings),
-                    c.mass_scaling_final,
-                    c.amplitude,
-                    c.summary.lsq.strain.amplitude(),
-                    c.summary.strain_distortion.second,
-                    c.summary.strain_distortion.third,
-                    strain_fit_residual(c.summary),
-                    oilsand::peak_phase_shift_bound_deg(c.summary),
-                    oilsand::loop_dissipation_mismatch(c),
-                    double(failed_checks(c).size()),
-                    double(c.steps),
-                    c.wall_seconds});
-    }
+/// One case's lines in every output file and report.md table, rendered where the case ran (on
+/// another MPI rank, it sends them to rank 0): every output then equals a one-process run's.
+struct CaseRecord {
+    std::string summary, checks, by_law, cycles;                // CSV lines, each ending '\n'
+    std::string report_checks, report_results, report_contacts; // report.md table rows
+    std::vector<std::string> warnings;                          // the failed checks, for stderr
+};
+
+/// The prepare stage's rows in report.md for one sample at one temperature.
+struct PreparedRecord {
+    std::string fractions, calibration;
+};
+
+namespace internal {
+/// A CSV line as CsvWriter writes it: 12 significant digits, the sample's name first in a sweep.
+inline std::string csv_line(const std::string& sample, const std::vector<double>& values) {
+    std::ostringstream o;
+    o.precision(12);
+    if (!sample.empty()) o << sample << ",";
+    for (std::size_t c = 0; c < values.size(); ++c) o << (c ? "," : "") << values[c];
+    o << '\n';
+    return o.str();
+}
+/// The first cell of a report.md row: the sample's, in a sweep.
+inline std::string report_lead(const std::string& sample) {
+    return sample.empty() ? std::string() : "| " + sample + " ";
+}
+} // namespace internal
+
+inline std::vector<std::string> summary_columns() {
+    return {"temperature_C",
+            "frequency_Hz",
+            "dynamic_modulus_Pa",
+            "phase_angle_deg",
+            "dynamic_modulus_lsq_Pa",
+            "phase_angle_lsq_deg",
+            "loop_area_J_per_m3",
+            "dissipated_energy_J_per_m3",
+            "cycles",
+            "bitumen_area_change_consolidation",
+            "bitumen_area_change_test"};
+}
+inline std::vector<std::string> checks_columns() {
+    return {"temperature_C",
+            "frequency_Hz",
+            "mass_scaling",
+            "mass_scaling_max",
+            "platen_mass_kg",
+            "time_step_s",
+            "dt_over_dt_crit",
+            "load_period_over_natural_period",
+            "axial_stiffness_N_per_m",
+            "inertia_ratio",
+            "platen_work_J",
+            "stored_plus_dissipated_J",
+            "mass_rescaling_loss_J",
+            "energy_balance_error",
+            "mass_rescalings",
+            "mass_scaling_final",
+            "amplitude_stress_Pa",
+            "strain_amplitude",
+            "strain_second_harmonic",
+            "strain_third_harmonic",
+            "strain_fit_residual",
+            "peak_phase_bound_deg",
+            "loop_dissipation_mismatch",
+            "failed_checks",
+            "steps",
+            "wall_s",
+            "mpi_rank"};
+}
+inline std::vector<std::string> by_law_columns() {
     std::vector<std::string> law_columns{"temperature_C", "frequency_Hz"};
     for (const char* key : oilsand::rule::keys) {
         law_columns.push_back(std::string(key) + "_storage_modulus_Pa");
         law_columns.push_back(std::string(key) + "_loss_modulus_Pa");
     }
-    CsvWriter by_law(dir + "moduli_by_contact.csv", law_columns);
-    for (const CaseRow& r : rows) {
-        std::vector<double> row{r.temperature, r.result.frequency};
-        for (const auto& e : r.result.modulus_by_rule) {
-            row.push_back(e.real());
-            row.push_back(e.imag());
-        }
-        by_law.row(row);
-    }
-    CsvWriter cycles(dir + "cycles.csv",
-                     {"temperature_C", "frequency_Hz", "cycle", "dynamic_modulus_Pa",
-                      "dynamic_modulus_raw_Pa", "phase_angle_deg", "dynamic_modulus_lsq_Pa",
-                      "phase_angle_lsq_deg", "loop_area_J_per_m3", "loop_area_detrended_J_per_m3",
-                      "dissipated_energy_J_per_m3", "strain_increment", "mean_strain"});
-    for (const CaseRow& r : rows) {
-        const auto& s = r.result.summary;
-        summary.row(
-            {r.temperature, r.result.frequency, s.peak_modulus_detrended.mean,
-             s.peak_phase_deg.mean, s.lsq.modulus, s.lsq.phase_deg, s.work.mean,
-             oilsand::mean_dissipated_per_cycle(r.result), double(s.cycles.size()),
-             r.bitumen_area_change_consolidation,
-             oilsand::relative_change(r.result.bitumen_area_start, r.result.bitumen_area_end)});
-        for (const auto& c : s.cycles)
-            cycles.row({r.temperature, r.result.frequency, double(c.index),
-                        c.peak.modulus_detrended, c.peak.modulus, c.peak.phase_deg, c.lsq.modulus,
-                        c.lsq.phase_deg, c.work, c.loop_area,
-                        r.result.dissipated_per_cycle[c.index], c.strain_increment, c.mean_strain});
-    }
+    return law_columns;
+}
+inline std::vector<std::string> cycles_columns() {
+    return {"temperature_C",
+            "frequency_Hz",
+            "cycle",
+            "dynamic_modulus_Pa",
+            "dynamic_modulus_raw_Pa",
+            "phase_angle_deg",
+            "dynamic_modulus_lsq_Pa",
+            "phase_angle_lsq_deg",
+            "loop_area_J_per_m3",
+            "loop_area_detrended_J_per_m3",
+            "dissipated_energy_J_per_m3",
+            "strain_increment",
+            "mean_strain"};
 }
 
+/// The CSV lines of case r, run on MPI rank `rank` (0 without MPI).
+inline void render_case_csv(const CaseRow& r, int rank, CaseRecord& out) {
+    const auto& c = r.result;
+    const auto& s = c.summary;
+    out.summary = internal::csv_line(
+        r.sample,
+        {r.temperature, c.frequency, s.peak_modulus_detrended.mean, s.peak_phase_deg.mean,
+         s.lsq.modulus, s.lsq.phase_deg, s.work.mean, oilsand::mean_dissipated_per_cycle(c),
+         double(s.cycles.size()), r.bitumen_area_change_consolidation,
+         oilsand::relative_change(c.bitumen_area_start, c.bitumen_area_end)});
+    out.checks = internal::csv_line(r.sample, {r.temperature,
+                                               c.frequency,
+                                               c.mass_scaling,
+                                               c.mass_scaling_max,
+                                               c.platen_mass,
+                                               c.time_step,
+                                               c.dt_over_dt_crit,
+                                               c.load_period_over_natural,
+                                               c.axial_stiffness,
+                                               c.inertia_ratio,
+                                               c.platen_work,
+                                               c.stored_change + c.dissipated,
+                                               c.rescaling_loss,
+                                               c.energy_balance_error,
+                                               double(c.mass_rescalings),
+                                               c.mass_scaling_final,
+                                               c.amplitude,
+                                               s.lsq.strain.amplitude(),
+                                               s.strain_distortion.second,
+                                               s.strain_distortion.third,
+                                               strain_fit_residual(s),
+                                               oilsand::peak_phase_shift_bound_deg(s),
+                                               oilsand::loop_dissipation_mismatch(c),
+                                               double(failed_checks(c).size()),
+                                               double(c.steps),
+                                               c.wall_seconds,
+                                               double(rank)});
+    std::vector<double> law{r.temperature, c.frequency};
+    for (const auto& e : c.modulus_by_rule) {
+        law.push_back(e.real());
+        law.push_back(e.imag());
+    }
+    out.by_law = internal::csv_line(r.sample, law);
+    out.cycles.clear();
+    for (const auto& y : s.cycles)
+        out.cycles += internal::csv_line(
+            r.sample,
+            {r.temperature, c.frequency, double(y.index), y.peak.modulus_detrended, y.peak.modulus,
+             y.peak.phase_deg, y.lsq.modulus, y.lsq.phase_deg, y.work, y.loop_area,
+             c.dissipated_per_cycle[y.index], y.strain_increment, y.mean_strain});
+}
+
+/// summary.csv, checks.csv, moduli_by_contact.csv and cycles.csv of the cases, in case order.
+inline void write_summary(const std::string& dir, const Study& study,
+                          const std::vector<CaseRecord>& cases) {
+    const auto write = [&](const std::string& name, std::vector<std::string> columns,
+                           std::string CaseRecord::*lines) {
+        if (study.sweep) columns.insert(columns.begin(), "sample");
+        const std::string path = dir + name;
+        std::ofstream out(path, std::ios::binary);
+        for (std::size_t c = 0; c < columns.size(); ++c) out << (c ? "," : "") << columns[c];
+        out << '\n';
+        for (const CaseRecord& r : cases) out << r.*lines;
+        out.flush();
+        if (!out) throw input_error(detail::concat("cannot write '", path, "'"));
+    };
+    write("summary.csv", summary_columns(), &CaseRecord::summary);
+    write("checks.csv", checks_columns(), &CaseRecord::checks);
+    write("moduli_by_contact.csv", by_law_columns(), &CaseRecord::by_law);
+    write("cycles.csv", cycles_columns(), &CaseRecord::cycles);
+}
+
+/// What rank 0 holds of the whole study when it writes the outputs: the calibration per
+/// temperature, each sample's size, and the records of the prepare stage (per sample and
+/// temperature) and of the cases (per sample, temperature and frequency), in that order.
+struct StudyResults {
+    std::vector<oilsand::BitumenCalibration> calibrations;
+    std::vector<std::pair<std::size_t, std::size_t>> sample_sizes; ///< bodies, particles
+    std::vector<PreparedRecord> prepared;
+    std::vector<CaseRecord> cases;
+};
+
 inline std::string quartz_stiffness_text(const Study& study,
-                                         const std::vector<Prepared>& prepared) {
+                                         const std::vector<oilsand::BitumenCalibration>& cals) {
     std::ostringstream t;
     t.precision(3);
-    for (const Prepared& p : prepared) {
+    for (std::size_t k = 0; k < cals.size(); ++k) {
         auto m = study.sample.model;
-        m.temperature_C = p.temperature;
-        t << oilsand::resolved(m, p.calibration).quartz_normal_stiffness << " N/m at "
-          << p.temperature << " degC; ";
+        m.temperature_C = study.temperatures[k];
+        t << oilsand::resolved(m, cals[k]).quartz_normal_stiffness << " N/m at "
+          << study.temperatures[k] << " degC; ";
     }
     return t.str();
 }
 
-/// Which digital sample the study ran on, and its size.
-inline std::string sample_text(const Study& study, const std::vector<Prepared>& prepared) {
-    const auto& rc = study.sample;
+/// Which digital sample rc is, and its size (bodies, particles; none when 0).
+inline std::string sample_text(const oilsand::RunConfig& rc,
+                               std::pair<std::size_t, std::size_t> size) {
     std::ostringstream t;
     if (!rc.psd_csv.empty()) {
         t << "from the sieve curve " << std::filesystem::path(rc.psd_csv).filename().string()
@@ -419,12 +618,22 @@ inline std::string sample_text(const Study& study, const std::vector<Prepared>& 
     else if (rc.psd_csv.empty() && rc.micrograph.crop_width > 0)
         t << " (crop " << rc.micrograph.crop_width << " x " << rc.micrograph.crop_height
           << " px at " << rc.micrograph.crop_x << ", " << rc.micrograph.crop_y << ")";
-    if (!prepared.empty()) {
-        const Assembly& a = prepared.front().state.assembly;
-        t << ": " << a.body_count() << " bodies, " << a.pebble_count()
+    if (size.first > 0)
+        t << ": " << size.first << " bodies, " << size.second
           << " particles (quartz pebbles and bitumen discs)";
-    }
     return t.str();
+}
+
+/// Which digital sample the study ran on, and its size; in a sweep, each.
+inline std::string sample_text(const Study& study,
+                               const std::vector<std::pair<std::size_t, std::size_t>>& sizes) {
+    std::string t;
+    for (std::size_t k = 0; k < study.samples.size(); ++k) {
+        if (study.sweep) t += (k ? "; " : "") + study.samples[k].name + ": ";
+        t += sample_text(study.samples[k].run,
+                         k < sizes.size() ? sizes[k] : std::pair<std::size_t, std::size_t>{});
+    }
+    return t;
 }
 
 /// The load amplitude of each temperature, as the report lists it.
@@ -437,12 +646,117 @@ inline std::string amplitudes_text(const Study& study) {
     return t.str();
 }
 
-inline void write_report(const std::string& path, const Study& study,
-                         const std::vector<Prepared>& prepared, const std::vector<CaseRow>& rows,
+/// The prepare stage's rows of report.md for p.
+inline PreparedRecord render_prepared(const Study& study, const Prepared& p) {
+    PreparedRecord out;
+    const auto& m = study.sample.model;
+    const std::string lead = internal::report_lead(p.sample);
+    std::ostringstream o;
+    o.precision(4);
+    if (!p.built) {
+        o << lead << "| " << p.temperature
+          << " | sample of an earlier prepare stage | | | | | | |\n";
+    } else {
+        if (p.water_film_pixels > 0) {
+            const auto& f = p.drawn_fractions;
+            const auto [b, w] = mass_percent(f, m);
+            o << lead << "| " << p.temperature << " | image | " << f.quartz << " | " << f.bitumen
+              << " | " << f.water << " | " << f.air << " | " << b << " | " << w << " |\n";
+        }
+        std::vector<std::pair<const char*, viscodem::PhaseFractions>> fraction_rows{
+            {p.water_film_pixels > 0 ? "map with films" : "map", p.map_fractions},
+            {"particles", p.particle_fractions}};
+        if (p.water_film_pixels > 0) fraction_rows.push_back({"discs as placed", p.disc_fractions});
+        for (const auto& [what, f] : fraction_rows) {
+            const auto [b, w] = mass_percent(f, m);
+            o << lead << "| " << p.temperature << " | " << what << " | " << f.quartz << " | "
+              << f.bitumen << " | " << f.water << " | " << f.air << " | " << b << " | " << w
+              << " |\n";
+        }
+    }
+    out.fractions = o.str();
+    o.str("");
+    const auto& f = p.calibration.fit;
+    const auto& r = p.consolidation;
+    const oilsand::BitumenTimes times = oilsand::bitumen_times(p.calibration);
+    o << lead << "| " << p.temperature << " | "
+      << (p.calibration.source == calibrate::BurgersSource::isotherm ? "its isotherm"
+                                                                     : "master curve")
+      << " | " << f.shear.maxwell_stiffness << " | " << f.shear.maxwell_viscosity << " | "
+      << f.shear.kelvin_stiffness << " | " << f.shear.kelvin_viscosity << " | "
+      << f.max_relative_error << " | " << times.maxwell << ", " << times.relaxation << " | "
+      << p.bridge_volume << " | ";
+    if (p.built)
+        o << (r.converged ? "converged" : "**NOT converged**") << " in " << r.steps << " steps, "
+          << r.consolidation_time << " s, creep " << r.creep_strain << " over the last tau_R | "
+          << r.wall_stress.bottom << ", " << r.wall_stress.right << ", " << r.wall_stress.top
+          << ", " << r.wall_stress.left << " | " << r.dt_over_dt_crit << " |\n";
+    else
+        o << "earlier prepare stage (prepared_" << tag(p.sample, p.temperature) << ".toml) | | |\n";
+    out.calibration = o.str();
+    return out;
+}
+
+/// Every line case r adds to the outputs, run on MPI rank `rank` (0 without MPI).
+inline CaseRecord render_case(const CaseRow& r, int rank) {
+    CaseRecord out;
+    render_case_csv(r, rank, out);
+    const std::string lead = internal::report_lead(r.sample);
+    const auto& c = r.result;
+    const auto& s = c.summary;
+    std::ostringstream o;
+    o.precision(4);
+    o << lead << "| " << r.temperature << " | " << c.frequency << " | " << c.mass_scaling << " | "
+      << c.platen_mass << " | " << c.time_step << " | " << c.dt_over_dt_crit << " | "
+      << c.axial_stiffness << " | " << c.load_period_over_natural << " | " << c.inertia_ratio
+      << " | " << c.platen_work << " | " << c.stored_change + c.dissipated << " | "
+      << c.energy_balance_error << " | " << c.mass_rescalings << " | " << c.mass_scaling_final
+      << " | " << c.steps << " | " << c.wall_seconds << " | " << checks_text(c) << " |\n";
+    out.report_checks = o.str();
+    o.str("");
+    o << lead << "| " << r.temperature << " | " << c.frequency << " | "
+      << s.peak_modulus_detrended.mean << " | " << s.peak_phase_deg.mean << " | " << s.lsq.modulus
+      << " | " << s.lsq.phase_deg << " | " << s.work.mean << " | "
+      << oilsand::mean_dissipated_per_cycle(c) << " | " << s.strain_increment.mean << " | "
+      << (s.cycles.empty() ? 0.0 : s.cycles.front().strain_increment) << " | "
+      << s.lsq.strain.amplitude() << " | " << 100.0 * s.strain_distortion.second << ", "
+      << 100.0 * s.strain_distortion.third << " | " << strain_fit_residual(s) << " | "
+      << oilsand::peak_phase_shift_bound_deg(s) << " |\n";
+    out.report_results = o.str();
+    o.str("");
+    namespace rule = oilsand::rule;
+    const auto& law = c.modulus_by_rule;
+    std::complex<double> grains{}, bitumen{};
+    for (std::size_t k : rule::grains) grains += law[k];
+    for (std::size_t k : rule::binder) bitumen += law[k];
+    const std::complex<double> walls = law[rule::wall], sum = grains + bitumen + walls;
+    const auto shares = [&](double (*part)(const std::complex<double>&)) {
+        std::ostringstream t;
+        t.precision(3);
+        t << 100.0 * part(grains) / part(sum) << ", " << 100.0 * part(bitumen) / part(sum) << ", "
+          << 100.0 * part(walls) / part(sum);
+        return t.str();
+    };
+    o << lead << "| " << r.temperature << " | " << c.frequency << " | "
+      << shares([](const std::complex<double>& z) { return z.real(); }) << " | "
+      << shares([](const std::complex<double>& z) { return z.imag(); }) << " | "
+      << std::arg(sum) * 180.0 / std::numbers::pi << " | " << std::abs(sum) / s.lsq.modulus
+      << " |\n";
+    out.report_contacts = o.str();
+    const std::string where = (r.sample.empty() ? std::string() : r.sample + ", ") +
+                              detail::concat(r.temperature, " degC, ", c.frequency, " Hz: ");
+    for (const std::string& f : failed_checks(c)) out.warnings.push_back(where + f);
+    return out;
+}
+
+inline void write_report(const std::string& path, const Study& study, const StudyResults& results,
                          double seconds) {
     std::ofstream o(path);
     o.precision(4);
     const auto& m = study.sample.model;
+    // A sweep's tables lead with the sample.
+    const std::string sweep_head = study.sweep ? "| sample " : "";
+    const std::string sweep_rule = study.sweep ? "|---" : "";
     o << "# Oil-sand cyclic compression: report\n\n"
       << "All inputs are **SYNTHETIC** (data/README.md): the bitumen G', G'' data, the "
          "micrograph and the sieve curve. No measured oil-sand |E*| or phase angle is shipped"
@@ -450,9 +764,9 @@ inline void write_report(const std::string& path, const Study& study,
                                      : "; measured values: " + study.measured_csv)
       << ".\n\nWall time of this run: " << seconds << " s.\n\n"
       << "## Parameters and their sources\n\n| parameter | value | source |\n|---|---|---|\n"
-      << "| sample | " << sample_text(study, prepared)
+      << "| sample | " << sample_text(study, results.sample_sizes)
       << " | input (the shipped ones are SYNTHETIC, data/README.md) |\n"
-      << "| quartz k_n | " << quartz_stiffness_text(study, prepared) << " | "
+      << "| quartz k_n | " << quartz_stiffness_text(study, results.calibrations) << " | "
       << (m.quartz_normal_stiffness > 0.0
               ? std::string("one value at every temperature: ASSUMED (a tenth of the quartz "
                             "rod E t), or the config's quartz.normal_stiffness_N_per_m")
@@ -536,63 +850,26 @@ inline void write_report(const std::string& path, const Study& study,
          "by bridges), with the films booked the same way; 'discs as placed' leaves the films' "
          "area on the bitumen discs, whose mass the DEM integrates: the bitumen discs are the "
          "bitumen and the films between them and the grains.\n\n"
-      << "| T [degC] | of | quartz | bitumen | water | air | bitumen [% mass] | water [% mass] "
-         "|\n|---|---|---|---|---|---|---|---|\n";
-    for (const Prepared& p : prepared) {
-        if (!p.built) {
-            o << "| " << p.temperature << " | sample of an earlier prepare stage | | | | | | |\n";
-            continue;
-        }
-        if (p.water_film_pixels > 0) {
-            const auto& f = p.drawn_fractions;
-            const auto [b, w] = mass_percent(f, m);
-            o << "| " << p.temperature << " | image | " << f.quartz << " | " << f.bitumen << " | "
-              << f.water << " | " << f.air << " | " << b << " | " << w << " |\n";
-        }
-        std::vector<std::pair<const char*, viscodem::PhaseFractions>> fraction_rows{
-            {p.water_film_pixels > 0 ? "map with films" : "map", p.map_fractions},
-            {"particles", p.particle_fractions}};
-        if (p.water_film_pixels > 0) fraction_rows.push_back({"discs as placed", p.disc_fractions});
-        for (const auto& [what, f] : fraction_rows) {
-            const auto [b, w] = mass_percent(f, m);
-            o << "| " << p.temperature << " | " << what << " | " << f.quartz << " | " << f.bitumen
-              << " | " << f.water << " | " << f.air << " | " << b << " | " << w << " |\n";
-        }
-    }
+      << sweep_head << "| T [degC] | of | quartz | bitumen | water | air | bitumen [% mass] | "
+      << "water [% mass] |\n"
+      << sweep_rule << "|---|---|---|---|---|---|---|---|\n";
+    for (const PreparedRecord& p : results.prepared) o << p.fractions;
     o << "\n";
     o << "## Bitumen calibration and consolidation per temperature\n\n"
+      << sweep_head
       << "| T [degC] | fit to | G1 [Pa] | eta1 [Pa s] | G2 [Pa] | eta2 [Pa s] | fit max rel. "
          "error | tau_M, tau_R [s] | bridge volume [m3] | consolidation | wall stresses bottom, "
-         "right, top, left [Pa] | dt/dt_crit "
-         "|\n|---|---|---|---|---|---|---|---|---|---|---|---|\n";
-    for (const Prepared& p : prepared) {
-        const auto& f = p.calibration.fit;
-        const auto& r = p.consolidation;
-        const oilsand::BitumenTimes times = oilsand::bitumen_times(p.calibration);
-        o << "| " << p.temperature << " | "
-          << (p.calibration.source == calibrate::BurgersSource::isotherm ? "its isotherm"
-                                                                         : "master curve")
-          << " | " << f.shear.maxwell_stiffness << " | " << f.shear.maxwell_viscosity << " | "
-          << f.shear.kelvin_stiffness << " | " << f.shear.kelvin_viscosity << " | "
-          << f.max_relative_error << " | " << times.maxwell << ", " << times.relaxation << " | "
-          << p.bridge_volume << " | ";
-        if (p.built)
-            o << (r.converged ? "converged" : "**NOT converged**") << " in " << r.steps
-              << " steps, " << r.consolidation_time << " s, creep " << r.creep_strain
-              << " over the last tau_R | " << r.wall_stress.bottom << ", " << r.wall_stress.right
-              << ", " << r.wall_stress.top << ", " << r.wall_stress.left << " | "
-              << r.dt_over_dt_crit << " |\n";
-        else
-            o << "earlier prepare stage (prepared_" << tag(p.temperature) << ".toml) | | |\n";
-    }
-    if (!prepared.empty()) {
-        const auto& set = prepared.front().calibration.masters;
+         "right, top, left [Pa] | dt/dt_crit |\n"
+      << sweep_rule << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+    for (const PreparedRecord& p : results.prepared) o << p.calibration;
+    if (!results.calibrations.empty()) {
+        const auto& set = results.calibrations.front().masters;
         o << "\nMaster curve at " << set.reference_temperature_C
           << " degC, rms log residual per shift form:";
         for (const auto& mc : set.fits)
             o << " " << calibrate::name(mc.shift.form) << " " << mc.rms_log_residual;
         o << "; used between isotherms: "
-          << calibrate::name(prepared.front().calibration.master.shift.form) << ".\n";
+          << calibrate::name(results.calibrations.front().master.shift.form) << ".\n";
     }
     o << "\ntau_M: Maxwell time C_m / K_m of the bitumen-quartz normal contact; tau_R: its "
          "slower relaxation time 1 / r1, which sets the consolidation's length ("
@@ -608,42 +885,27 @@ inline void write_report(const std::string& path, const Study& study,
          "are made heavier at the neighbour rebuild (momentum kept, the kinetic energy removed "
          "booked in the energy balance): the rescalings and the mass scaling at the end are "
          "listed.\n\n"
+      << sweep_head
       << "| T [degC] | f [Hz] | mass scaling | platen mass [kg] | dt [s] | dt/dt_crit | K [N/m] "
          "| T_load/T_n | inertia ratio | platen work [J] | stored + dissipated [J] | energy error "
          "| mass rescalings | mass scaling at end | steps | wall [s] | checks |\n"
-         "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
-    for (const CaseRow& r : rows) {
-        const auto& c = r.result;
-        o << "| " << r.temperature << " | " << c.frequency << " | " << c.mass_scaling << " | "
-          << c.platen_mass << " | " << c.time_step << " | " << c.dt_over_dt_crit << " | "
-          << c.axial_stiffness << " | " << c.load_period_over_natural << " | " << c.inertia_ratio
-          << " | " << c.platen_work << " | " << c.stored_change + c.dissipated << " | "
-          << c.energy_balance_error << " | " << c.mass_rescalings << " | " << c.mass_scaling_final
-          << " | " << c.steps << " | " << c.wall_seconds << " | " << checks_text(c) << " |\n";
-    }
+      << sweep_rule << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+    for (const CaseRecord& r : results.cases) o << r.report_checks;
     o << "\nChecks: inertia ratio < 0.05 (quasi-static), energy error < 0.02, strain fit "
          "residual < 0.2 (a steady sinusoidal response), strain second harmonic < 3 % of the "
          "fundamental (the linear range), loop work and contact dissipation per cycle within "
          "10 % (a steady cyclic state), 0 < phi_lsq < 90 deg, and the peak phase within the "
          "bound that the strain's harmonics allow (+ 0.5 deg) of phi_lsq; a case that fails one "
          "is reported, not a material property.\n";
-    o << "\n## Results\n\n| T [degC] | f [Hz] | abs(E*) peak [Pa] | phi peak [deg] | abs(E*) lsq "
+    o << "\n## Results\n\n"
+      << sweep_head
+      << "| T [degC] | f [Hz] | abs(E*) peak [Pa] | phi peak [deg] | abs(E*) lsq "
          "[Pa] | "
          "phi lsq [deg] | loop work [J/m3] | dissipated [J/m3] | strain per cycle | strain in "
          "the first cycle | strain amplitude | strain 2nd, 3rd harmonic [%] | strain fit "
          "residual | peak phase bound [deg] |\n"
-         "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
-    for (const CaseRow& r : rows) {
-        const auto& s = r.result.summary;
-        o << "| " << r.temperature << " | " << r.result.frequency << " | "
-          << s.peak_modulus_detrended.mean << " | " << s.peak_phase_deg.mean << " | "
-          << s.lsq.modulus << " | " << s.lsq.phase_deg << " | " << s.work.mean << " | "
-          << oilsand::mean_dissipated_per_cycle(r.result) << " | " << s.strain_increment.mean
-          << " | " << (s.cycles.empty() ? 0.0 : s.cycles.front().strain_increment) << " | "
-          << s.lsq.strain.amplitude() << " | " << 100.0 * s.strain_distortion.second << ", "
-          << 100.0 * s.strain_distortion.third << " | " << strain_fit_residual(s) << " | "
-          << oilsand::peak_phase_shift_bound_deg(s) << " |\n";
-    }
+      << sweep_rule << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+    for (const CaseRecord& r : results.cases) o << r.report_results;
     o << "\nStrain fit residual: rms residual of the strain's sinusoid-plus-drift fit over its "
          "amplitude (0 for a linear viscoelastic response); the peak lag sees every harmonic, the "
          "fitted phase only the fundamental, so the two phase angles part as it grows. Peak phase "
@@ -662,29 +924,11 @@ inline void write_report(const std::string& path, const Study& study,
          "the platen's fit checks the split. A share of E'' is the lag of the stress a law "
          "carries, not its dissipation: an elastic contact in series with bitumen carries the "
          "bitumen's phase.\n\n"
-         "| T [degC] | f [Hz] | E' grains, bitumen, walls [%] | E'' grains, bitumen, walls [%] "
+      << sweep_head
+      << "| T [degC] | f [Hz] | E' grains, bitumen, walls [%] | E'' grains, bitumen, walls [%] "
          "| phi of the sum [deg] | abs(sum) / abs(E*) lsq |\n"
-         "|---|---|---|---|---|---|\n";
-    for (const CaseRow& r : rows) {
-        namespace rule = oilsand::rule;
-        const auto& law = r.result.modulus_by_rule;
-        std::complex<double> grains{}, bitumen{};
-        for (std::size_t k : rule::grains) grains += law[k];
-        for (std::size_t k : rule::binder) bitumen += law[k];
-        const std::complex<double> walls = law[rule::wall], sum = grains + bitumen + walls;
-        const auto shares = [&](double (*part)(const std::complex<double>&)) {
-            std::ostringstream t;
-            t.precision(3);
-            t << 100.0 * part(grains) / part(sum) << ", " << 100.0 * part(bitumen) / part(sum)
-              << ", " << 100.0 * part(walls) / part(sum);
-            return t.str();
-        };
-        o << "| " << r.temperature << " | " << r.result.frequency << " | "
-          << shares([](const std::complex<double>& z) { return z.real(); }) << " | "
-          << shares([](const std::complex<double>& z) { return z.imag(); }) << " | "
-          << std::arg(sum) * 180.0 / std::numbers::pi << " | "
-          << std::abs(sum) / r.result.summary.lsq.modulus << " |\n";
-    }
+      << sweep_rule << "|---|---|---|---|---|---|\n";
+    for (const CaseRecord& r : results.cases) o << r.report_contacts;
     o << "\n## Files\n\n"
          "Every CSV is plain: one header line with units, data below.\n\n"
          "- summary.csv: one row per case; bitumen parameters fitted to SYNTHETIC DSR data "

@@ -190,7 +190,32 @@ public:
         }
     }
 
+    /// A config over a table built in code (an array entry, tables merged) and read as one
+    /// loaded from `where`, its keys named prefix + key in messages. Keys copied from a loaded
+    /// table keep their lines.
+    static Config of(toml::table t, std::string where, std::string prefix = "") {
+        Config c;
+        *c.owned_ = std::move(t);
+        c.where_ = std::move(where);
+        c.prefix_ = std::move(prefix);
+        return c;
+    }
+
     bool has(const std::string& key) const { return table_->contains(key); }
+    /// The key's TOML node as written (null where absent), for a reader that takes a structure
+    /// no getter reads (an array of tables); the key counts as read. What the caller builds of
+    /// it should be read through Config::of, so that its keys are checked there.
+    const toml::node* take(const std::string& key) {
+        used_.insert(key);
+        return table_->get(key);
+    }
+    /// Every key of this table counts as read: for a table whose keys a reader checks through
+    /// another Config (this table merged into others).
+    void take_all() {
+        for (const auto& [k, v] : *table_) used_.insert(std::string(k.str()));
+    }
+    /// The table as written.
+    const toml::table& as_toml() const { return *table_; }
     /// Whether the key is given as an array (a key that takes a number or one per entry).
     bool is_array(const std::string& key) const { return has(key) && (*table_)[key].is_array(); }
 
