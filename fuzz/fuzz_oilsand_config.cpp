@@ -1,7 +1,8 @@
 // The oil-sand configs as the programs read them: oil_sand_sample's (oilsand::read_run_config)
 // and oil_sand_cyclic's study (flagship::read_study from examples/oil_sand_cyclic/report.hpp,
-// which reads its [sample] table with read_run_config). Paths are resolved against an empty
-// scratch folder, so a relative measured_csv is refused as unreadable; no sample is built.
+// which reads its [sample] table, or each [[samples]] entry laid over it, with read_run_config).
+// Paths are resolved against an empty scratch folder, so a relative measured_csv is refused as
+// unreadable; no sample is built.
 #include <cstddef>
 #include <cstdint>
 #include <string_view>
@@ -60,6 +61,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         viscodem::Config cfg = viscodem::Config::parse(text, "fuzz.toml");
         const flagship::Study s = flagship::read_study(cfg, base);
         check_run_config(s.sample);
+        for (const auto& sample : s.samples) check_run_config(sample.run); // [[samples]]
         for (double v : s.temperatures) fuzz::check_finite("temperatures_C entry", v);
         for (double v : s.frequencies) fuzz::check_finite("frequencies_Hz entry", v);
         for (double v : s.amplitudes) fuzz::check_finite("amplitude_stress_Pa entry", v);

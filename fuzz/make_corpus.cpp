@@ -104,7 +104,8 @@ int main() try {
     for (const char* f :
          {"examples/oil_sand_sample/oil_sand_sample.toml", "examples/oil_sand_sample/quick.toml",
           "examples/oil_sand_cyclic/quick.toml", "examples/oil_sand_cyclic/psd.toml",
-          "examples/oil_sand_cyclic/temperature_sweep.toml"})
+          "examples/oil_sand_cyclic/temperature_sweep.toml", "examples/oil_sand_cyclic/sweep.toml",
+          "tests/sweep_cyclic.toml"})
         copy("fuzz_oilsand_config", f);
     for (const char* f : {"data/bitumen_dsr.csv", "data/athabasca_bitumen_viscosity.csv",
                           "tests/data/dsr_three_isotherms.csv"})

@@ -13,6 +13,12 @@ cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=$type "${extra[@]}" >/d
 cmake --build "$build" -j "$jobs"
 cd "$build"
 ctest --output-on-failure -j "$jobs"
+# The MPI tests (tests/oil_sand_cyclic.cmake) are registered where CMake found MPI.
+if ctest -N -R oil_sand_cyclic_quick_mpi2 | grep -q "oil_sand_cyclic_quick_mpi2$"; then
+  echo "test: the MPI tests ran (oil_sand_cyclic on 2 and 4 ranks, a killed rank)"
+else
+  echo "test: no MPI tests: CMake found no MPI (scripts/setup.sh installs libopenmpi-dev)"
+fi
 # A few seconds of each input-loader fuzzer (docs/reliability.md), where clang's libFuzzer is
 # installed. VISCODEM_FUZZ_SECONDS: seconds per harness (default 5; 0 skips the run).
 fuzz_seconds=${VISCODEM_FUZZ_SECONDS:-5}

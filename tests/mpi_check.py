@@ -9,7 +9,9 @@ same: runs `mpirun -n N oil_sand_cyclic --config C --out WORK/ranks` and compare
 kill: starts the run, kills rank 1 with SIGKILL while it runs a case (while it holds the case's
       history file open), and checks that the run ends (no hang), fails, writes no summary.csv
       and names that case as missing: from rank 0 when mpirun ends the job (default), or, with
-      --recovery (mpirun --enable-recovery), once rank 0 gives rank 1 up (--rank-timeout-seconds).
+      --recovery (mpirun --enable-recovery), once rank 0 gives rank 1 up (--rank-timeout-seconds);
+      then runs it again with --resume and compares its outputs with an uninterrupted
+      one-process run's, as `same` does.
 Run as root, Open MPI needs OMPI_ALLOW_RUN_AS_ROOT=1 and OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1: this
 script sets them for the runs it starts.
 """
@@ -190,7 +192,8 @@ def kill(args):
     extra = ["-x", marker]
     if args.recovery:
         extra = ["--enable-recovery"] + extra
-    command = mpirun_command(args, args.ranks, out, extra)
+    # Checkpoints every 300 steps, so that the resumed run takes the killed case up mid-way.
+    command = mpirun_command(args, args.ranks, out, extra) + ["--checkpoint-every-steps", "300"]
     if args.recovery:
         command += ["--rank-timeout-seconds", "3"]
     env = environment()
@@ -199,11 +202,16 @@ def kill(args):
     run = subprocess.Popen(command, env=env, stdout=log, stderr=subprocess.STDOUT, text=True)
     deadline = time.monotonic() + args.timeout
     victim, case = None, None
-    # Rank 1 is killed while it runs a case: when it holds the case's history file open.
+    # Rank 1 is killed while it runs a case (it holds the case's history file open) that has
+    # written a checkpoint.
     while time.monotonic() < deadline and run.poll() is None and case is None:
         victim = victim or rank_pid(marker, 1)
         if victim:
             case = open_case(victim, out)
+            checkpoint = case and os.path.join(out, "checkpoints",
+                                               "case_" + case[len("history_"):-4] + ".vds")
+            if case and not os.path.exists(checkpoint):
+                case = None
         time.sleep(0.01)
     if case is None:
         run.kill()
@@ -232,6 +240,26 @@ def kill(args):
     if expect not in text:
         fail(f"rank 0 did not name the case rank 1 held ('{expect}' not in the output)")
     print(f"mpi_check: killed rank 1: exit {rc}, rank 0 named {label} as missing")
+    # Started again with --resume (on as many ranks), the study completes and writes what an
+    # uninterrupted one-process run writes.
+    resumed = subprocess.run(
+        mpirun_command(args, args.ranks, out, []) + ["--checkpoint-every-steps", "300", "--resume"],
+        env=environment(), stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+        timeout=args.timeout)
+    if resumed.returncode != 0:
+        print(resumed.stdout[-4000:])
+        fail(f"the run resumed after the kill exited with {resumed.returncode}")
+    if f"{label}: resuming from" not in resumed.stdout:
+        print(resumed.stdout[-4000:])
+        fail(f"the resumed run did not take {label} up from its checkpoint")
+    reference = os.path.join(args.work, "reference")
+    shutil.rmtree(reference, ignore_errors=True)
+    subprocess.run([args.program, "--config", args.config, "--out", reference], check=True,
+                   env=environment(), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                   timeout=args.timeout)
+    n = compare(reference, out)
+    print(f"mpi_check: resumed on {args.ranks} ranks: {n} files equal to an uninterrupted "
+          f"one-process run's")
 
 
 def main():

@@ -22,6 +22,9 @@ if(VISCODEM_BUILD_EXAMPLES AND EXISTS /usr/bin/python3)
     list(APPEND _dirs ${PROJECT_BINARY_DIR}/oil_sand_cyclic_quick)
     list(APPEND _fixtures oil_sand_cyclic_quick_study)
   endif()
+  # A sweep's tables lead with a text column, the sample's name (tests/oil_sand_cyclic.cmake).
+  list(APPEND _dirs ${PROJECT_BINARY_DIR}/oil_sand_cyclic_sweep)
+  list(APPEND _fixtures sweep_study)
   add_test(NAME plain_csv
            COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/plain_csv_check.py ${_dirs})
   set_tests_properties(plain_csv PROPERTIES FIXTURES_REQUIRED "${_fixtures}" TIMEOUT 120)

@@ -180,12 +180,17 @@ int main(int argc, char** argv) {
     const std::string prefix = detail::concat("rank ", rank, ": ");
     const auto run_task = [&](std::size_t k) { return run->run(k, rank, prefix); };
     if (rank != 0) {
-        flagship::mpi::work(slots, run_task);
+        const auto [handout, tasks] = flagship::mpi::work(slots, run_task);
+        std::cout << prefix << tasks << " tasks; " << 1e3 * handout
+                  << " ms each from asking rank 0 to getting one it had ready" << std::endl;
         return 0;
     }
     try {
-        std::cout << "oil_sand_cyclic: " << run->tasks().size() << " tasks on " << mpi.size
-                  << " ranks, " << slots << " at a time on rank 0" << std::endl;
+        std::cout
+            << "oil_sand_cyclic: " << run->tasks().size() << " tasks on " << mpi.size << " ranks, "
+            << slots << " at a time on rank 0 (ready after "
+            << std::chrono::duration<double>(std::chrono::steady_clock::now() - clock0).count()
+            << " s)" << std::endl;
         flagship::Schedule schedule(run->needs());
         flagship::ScheduleFeed feed(schedule);
         const std::vector<int> lost =

@@ -130,9 +130,11 @@ constexpr auto poll_pause = std::chrono::milliseconds(2);
 constexpr auto heartbeat_every = std::chrono::seconds(1);
 
 /// A worker rank: asks rank 0 for a task whenever a runner thread is free, runs it, sends the
-/// outcome back, until rank 0 says stop.
+/// outcome back, until rank 0 says stop. Returns what handing out tasks cost it: the mean time
+/// from asking to getting a task, less the time rank 0 held the ask for want of a ready task
+/// (a test waiting for its sample), in seconds; and how many tasks it got.
 template <class Run>
-void work(int slots, Run&& run) {
+std::pair<double, std::size_t> work(int slots, Run&& run) {
     RemoteFeed feed;
     std::atomic<bool> finished = false;
     std::thread runners([&] {
@@ -140,6 +142,9 @@ void work(int slots, Run&& run) {
         finished = true;
     });
     auto last_beat = Clock::now();
+    std::deque<Clock::time_point> asked; // when each unanswered ask was sent
+    double handout = 0.0;
+    std::size_t tasks = 0;
     while (!finished) {
         std::vector<std::string> results;
         int asks = 0;
@@ -153,7 +158,10 @@ void work(int slots, Run&& run) {
             }
         }
         for (const std::string& r : results) send(r, 0, result);
-        for (int k = 0; k < asks; ++k) send({}, 0, request);
+        for (int k = 0; k < asks; ++k) {
+            send({}, 0, request);
+            asked.push_back(Clock::now());
+        }
         if (Clock::now() - last_beat >= heartbeat_every) {
             send({}, 0, heartbeat);
             last_beat = Clock::now();
@@ -163,8 +171,16 @@ void work(int slots, Run&& run) {
             idle = false;
             std::lock_guard lock(feed.mutex);
             if (m->tag == task) {
-                feed.assigned.push_back(std::size_t(std::stoull(m->bytes)));
+                std::istringstream in(m->bytes);
+                std::size_t t = 0;
+                double held = 0.0;
+                in >> t >> held;
+                feed.assigned.push_back(t);
                 --feed.requested;
+                handout +=
+                    std::chrono::duration<double>(Clock::now() - asked.front()).count() - held;
+                asked.pop_front();
+                ++tasks;
             } else if (m->tag == stop) {
                 feed.stopped = true;
             }
@@ -173,6 +189,7 @@ void work(int slots, Run&& run) {
         if (idle) std::this_thread::sleep_for(poll_pause);
     }
     runners.join();
+    return {tasks ? handout / double(tasks) : 0.0, tasks};
 }
 
 /// Rank 0: hands the tasks of feed's Schedule to its own runner threads and to the other ranks
@@ -185,8 +202,8 @@ std::vector<int> manage(const StudyRun& study, ScheduleFeed& feed, int size, int
     std::signal(SIGTERM, on_stop_signal);
     std::signal(SIGINT, on_stop_signal);
     std::thread runners([&] { run_slots(feed, slots, run); });
-    std::deque<int> asking;          // ranks waiting for a task, one per ask
-    std::map<std::size_t, int> held; // running task -> rank (not 0)
+    std::deque<std::pair<int, Clock::time_point>> asking; // ranks waiting for a task, one per ask
+    std::map<std::size_t, int> held;                      // running task -> rank (not 0)
     std::vector<Clock::time_point> heard(std::size_t(size), Clock::now());
     std::vector<bool> lost(std::size_t(size), false);
     const auto report_stop = [&] {
@@ -223,7 +240,7 @@ std::vector<int> manage(const StudyRun& study, ScheduleFeed& feed, int size, int
             heard[std::size_t(m->source)] = Clock::now();
             if (lost[std::size_t(m->source)]) continue;
             if (m->tag == request) {
-                asking.push_back(m->source);
+                asking.emplace_back(m->source, Clock::now());
             } else if (m->tag == result) {
                 auto [t, outcome] = decode(m->bytes);
                 std::lock_guard lock(feed.mutex);
@@ -238,14 +255,19 @@ std::vector<int> manage(const StudyRun& study, ScheduleFeed& feed, int size, int
             std::lock_guard lock(feed.mutex);
             Schedule& s = feed.schedule();
             while (!asking.empty()) {
-                if (lost[std::size_t(asking.front())]) {
+                const auto [r, since] = asking.front();
+                if (lost[std::size_t(r)]) {
                     asking.pop_front();
                     continue;
                 }
                 const auto t = s.take();
                 if (!t) break;
-                held[*t] = asking.front();
-                send(std::to_string(*t), asking.front(), task);
+                held[*t] = r;
+                // The task, and how long the ask waited here: the rank tells the cost of
+                // handing out from the time a task was there to take.
+                send(detail::concat(*t, " ",
+                                    std::chrono::duration<double>(Clock::now() - since).count()),
+                     r, task);
                 asking.pop_front();
                 idle = false;
             }

@@ -64,7 +64,7 @@ struct Study {
     /// sigma_0 per temperature [Pa] (amplitude_stress_Pa: one number, or one per temperature).
     std::vector<double> amplitudes;
     bool vtk = true;
-    int threads = 0; ///< cases (and temperatures) run at once; 0: one per core
+    int threads = 0; ///< tasks (prepares, cases) at once, per rank under MPI; 0: one per core
     std::string
         measured_csv; ///< optional temperature_C,frequency_Hz,dynamic_modulus_Pa,phase_angle_deg
     /// [checkpoint]: how often each consolidation and each case writes its checkpoint.
