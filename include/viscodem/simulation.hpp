@@ -33,6 +33,7 @@
 #include "viscodem/contact/concepts.hpp"
 #include "viscodem/core/assembly.hpp"
 #include "viscodem/core/error.hpp"
+#include "viscodem/core/run_guard.hpp"
 #include "viscodem/detect/broad_phase.hpp"
 #include "viscodem/integrate/damping.hpp"
 #include "viscodem/integrate/leapfrog.hpp"
@@ -68,6 +69,10 @@ struct Settings {
     /// with -march=native, 8-14 % slower on the x86-64 baseline, 11-38 % with AVX2), hence the
     /// default.
     bool lane_loop = lane_loop_pays;
+    /// The checks that stop a run that went wrong (core/run_guard.hpp): non-finite values, dt
+    /// above critical after masses or parameters changed, bodies leaving the domain, energy
+    /// growing without input; every guard.interval steps.
+    RunGuardSettings guard{};
 
 #if defined(__AVX512F__)
     static constexpr bool lane_loop_pays = true;
@@ -172,7 +177,7 @@ public:
     Simulation(Assembly assembly, params_type params, Settings settings, Integrator integrator = {},
                Boundary boundary = {}, Damping damping = {})
         : a_(std::move(assembly)), settings_(settings), integrator_(std::move(integrator)),
-          boundary_(std::move(boundary)), damping_(std::move(damping)) {
+          boundary_(std::move(boundary)), damping_(std::move(damping)), guard_(settings_.guard) {
         require_positive("time_step [s]", settings_.time_step);
         require_finite("gravity x [m/s^2]", settings_.gravity.x);
         require_finite("gravity y [m/s^2]", settings_.gravity.y);
@@ -225,7 +230,7 @@ public:
         integrator_.step(*this, settings_.time_step);
         time_ += settings_.time_step;
         ++step_;
-        if ((step_ & 63u) == 0) check_finite();
+        guard_.after_step(*this);
     }
 
     /// Runs `steps` steps; each observer is called after every step as obs(sim), and, where it
@@ -389,6 +394,13 @@ public:
     Damping& damping() {
         return damping_;
     }
+    /// The run's checks; restart_books() after changing the state from outside within a run.
+    RunGuard& run_guard() {
+        return guard_;
+    }
+    const RunGuard& run_guard() const {
+        return guard_;
+    }
     const Damping& damping() const {
         return damping_;
     }
@@ -409,6 +421,9 @@ public:
         for (std::size_t b = 0; b < factor.size(); ++b) a_.scale_body_mass(b, factor[b]);
         refresh_effective_masses();
         dt_crit_ = critical_time_step();
+        // Lighter bodies can put dt above critical; the kinetic energy changed by no one's work.
+        refuse_supercritical();
+        guard_.restart_books();
     }
 
     template <std::size_t R>
@@ -541,6 +556,7 @@ public:
         build_gather_index();
         refresh_effective_masses();
         dt_crit_ = critical_time_step();
+        guard_.restart_books();
     }
 
     /// Per body: sqrt(m / K_t) and sqrt(I / K_r), K_t the sum of the stiffness of its candidate
@@ -668,6 +684,7 @@ public:
             require(std::isfinite(budget[p]),
                     detail::concat("overlap budget of pebble ", p, " is not finite: ", budget[p]));
         overlap_budget_ = std::move(budget);
+        guard_.restart_books(); // the stored energy of the bulk springs changed
     }
     const std::vector<double>& overlap_budgets() const {
         return overlap_budget_;
@@ -1577,6 +1594,7 @@ private:
                 "time_step ", settings_.time_step, " s is above the critical time step ", dt_crit_,
                 " s (dt/dt_crit = ", settings_.time_step / dt_crit_,
                 "): reduce it, soften the contacts or scale the masses"));
+        guard_.refuse_law_limits(*this, false);
     }
 
     /// Pebble-wall contacts are measured without periodic images, so a wall in a periodic box
@@ -1594,6 +1612,7 @@ private:
         refuse_periodic_walls();
         check_phase_coverage();
         rebuild();
+        guard_.restart_books();
     }
 
     void begin_run(std::size_t steps) {
@@ -1601,6 +1620,7 @@ private:
         refresh_effective_masses();
         dt_crit_ = critical_time_step();
         refuse_supercritical();
+        guard_.restart_books();
         if (settings_.log)
             *settings_.log << "viscodem: " << steps << " steps of " << Integrator::name
                            << ", dt = " << settings_.time_step << " s, dt_crit = " << dt_crit_
@@ -1608,23 +1628,12 @@ private:
                            << a_.body_count() << " bodies, " << threads_ << " thread(s)\n";
     }
 
-    void check_finite() const {
-        for (std::size_t b = 0; b < a_.body_count(); ++b) {
-            const Vec2 x = a_.body_position[b], v = a_.body_velocity[b];
-            if (!std::isfinite(x.x + x.y + v.x + v.y + a_.body_angular_velocity[b]))
-                throw instability_error(
-                    detail::concat("unstable run at step ", step_, " (t = ", time_, " s): body ", b,
-                                   " has a non-finite position or velocity; dt/dt_crit was ",
-                                   settings_.time_step / dt_crit_,
-                                   ". Reduce time_step or check the contact parameters."));
-        }
-    }
-
     Assembly a_;
     Settings settings_;
     Integrator integrator_;
     Boundary boundary_;
     Damping damping_;
+    RunGuard guard_;
     typename detail::contact_lists<rules>::type lists_;
     /// Per pebble: the summed overlap it may have with partners of UsesCompaction laws (< 0:
     /// no budget); empty: none set. And the sums of the last force pass.

@@ -10,7 +10,8 @@
 //   stiffness(params)         the stiffest instantaneous path [N/m] (time step, servo gain),
 //   reach(params, r_i, r_j)   how far beyond touching the law acts [m] (0 for contact laws),
 //   validate(params)          throws input_error naming a bad parameter and its value.
-// Optionally: stored_energy(params, state, kinematics) [J] for energy balances, and
+// Optionally: stored_energy(params, state, kinematics) [J] for energy balances,
+//   time_step_limit(params) [s] where the law's own update has a step limit (HasTimeStepLimit),
 //   evaluate_lane(params, state, kinematics, keep, next) -> LaneResponse
 //                             evaluate() for lone-disc force loops that run several contacts per
 //                             instruction (`omp simd`): no calls, loops or throws; writes the next
@@ -120,6 +121,28 @@ template <class L>
 concept HasDampingRatio = ContactLaw<L> && requires(const typename L::Params& p, double m) {
     { L::damping_ratio(p, m) } -> std::convertible_to<double>;
 };
+
+/// Optional: time_step_limit(params) -> the largest time step [s] the law's own update of its
+/// state takes (infinity: none), a limit that holds whatever the masses of the bodies, so also
+/// between two kinematic bodies. The engine refuses a longer step when it is built, at the start
+/// of every run and, through the run guard (core/run_guard.hpp), when parameters change in a run.
+template <class L>
+concept HasTimeStepLimit = ContactLaw<L> && requires(const typename L::Params& p) {
+    { L::time_step_limit(p) } -> std::convertible_to<double>;
+};
+
+/// Whether a law's stored_energy() holds all the energy its forces can give back, so that the
+/// engine's energy books close over its contacts (the run guard's energy check needs that). A law
+/// that states `static constexpr bool keeps_energy_books` is taken at its word (composites: Sum,
+/// ExcludedVolume, from their parts); otherwise every law with stored_energy() does, and one
+/// without (Capillary: a bridge's attraction has no potential here) does not.
+template <class L>
+constexpr bool keeps_energy_books = [] {
+    if constexpr (requires { L::keeps_energy_books; })
+        return bool(L::keeps_energy_books);
+    else
+        return HasStoredEnergy<L>;
+}();
 
 /// Optional: a law whose force depends on each pebble's summed overlap (a volume budget, a
 /// many-body term) declares `static constexpr bool uses_compaction = true` and

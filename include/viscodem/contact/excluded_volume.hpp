@@ -58,6 +58,8 @@ template <ContactLaw Inner>
 struct ExcludedVolume {
     using inner_law = Inner;
     static constexpr bool uses_compaction = true;
+    /// The bulk springs' energy is stored exactly; the rest is the inner law's.
+    static constexpr bool keeps_energy_books = viscodem::keeps_energy_books<Inner>;
 
     struct Params {
         typename Inner::Params inner{};
@@ -93,6 +95,10 @@ struct ExcludedVolume {
     }
     static double reach(const Params& p, double r_i, double r_j) {
         return Inner::reach(p.inner, r_i, r_j);
+    }
+    /// The bulk term is algebraic: only the inner law's update has a step limit of its own.
+    static double time_step_limit(const Params& p) requires HasTimeStepLimit<Inner> {
+        return Inner::time_step_limit(p.inner);
     }
     /// The inner law's dashpot seen against the summed stiffness (for the critical step).
     static double damping_ratio(const Params& p, double m) requires HasDampingRatio<Inner> {

@@ -11,6 +11,7 @@
 //          and let the critical time step through too large.
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "viscodem/contact/concepts.hpp"
 #include "viscodem/contact/linear.hpp"
@@ -21,6 +22,9 @@ template <ContactLaw A, ContactLaw B>
 struct Sum {
     using first_law = A;
     using second_law = B;
+    /// The books close only where both laws keep theirs.
+    static constexpr bool keeps_energy_books =
+        viscodem::keeps_energy_books<A> && viscodem::keeps_energy_books<B>;
     /// Either law's many-body compaction reaches both through the same kinematics.
     static constexpr bool uses_compaction = UsesCompaction<A> || UsesCompaction<B>;
     struct Params {
@@ -55,6 +59,14 @@ struct Sum {
     }
     static double stiffness(const Params& p) {
         return double(A::stiffness(p.first)) + double(B::stiffness(p.second));
+    }
+    /// The shorter of the two laws' own step limits.
+    static double time_step_limit(const Params& p) requires(HasTimeStepLimit<A> ||
+                                                            HasTimeStepLimit<B>) {
+        double dt = std::numeric_limits<double>::infinity();
+        if constexpr (HasTimeStepLimit<A>) dt = std::fmin(dt, A::time_step_limit(p.first));
+        if constexpr (HasTimeStepLimit<B>) dt = std::fmin(dt, B::time_step_limit(p.second));
+        return dt;
     }
     static double reach(const Params& p, double r_i, double r_j) {
         return std::max(double(A::reach(p.first, r_i, r_j)), double(B::reach(p.second, r_i, r_j)));

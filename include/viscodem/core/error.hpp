@@ -2,10 +2,12 @@
 // Errors name the quantity and the value, so a bad input reads as a sentence, never as a crash
 // or a NaN run.
 #include <cmath>
+#include <cstddef>
 #include <sstream>
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <utility>
 
 namespace viscodem {
 
@@ -30,6 +32,32 @@ std::string concat(const T&... parts) {
     return os.str();
 }
 } // namespace detail
+
+/// A run stopped by one of the checks of core/run_guard.hpp. what() is one sentence naming the
+/// step, the time, the body or contact, the quantity and its value; the parts are kept for
+/// programs that act on them. An instability_error, so that code catching that catches this.
+class run_stopped_error : public instability_error {
+public:
+    run_stopped_error(std::size_t step, double time, std::string subject, std::string quantity,
+                      double value, std::string_view explanation)
+        : instability_error(detail::concat("run stopped at step ", step, " (t = ", time,
+                                           " s): ", subject, ": ", quantity, " = ", value,
+                                           explanation.empty() ? "" : "; ", explanation)),
+          step_(step), time_(time), subject_(std::move(subject)), quantity_(std::move(quantity)),
+          value_(value) {}
+    std::size_t step() const { return step_; }
+    double time() const { return time_; } ///< [s]
+    /// "body 12", "contact of rule 0 (...) between pebbles 3 and 7 (bodies 3 and 7)", "energy".
+    const std::string& subject() const { return subject_; }
+    const std::string& quantity() const { return quantity_; }
+    double value() const { return value_; }
+
+private:
+    std::size_t step_;
+    double time_;
+    std::string subject_, quantity_;
+    double value_;
+};
 
 inline void require(bool ok, std::string_view what) {
     if (!ok) throw input_error(std::string(what));

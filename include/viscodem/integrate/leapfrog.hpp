@@ -11,6 +11,8 @@ namespace viscodem {
 /// Second order; one force evaluation per step. The given initial velocity is taken as v(1/2).
 struct Leapfrog {
     static constexpr const char* name = "leapfrog";
+    /// Body velocities are v(n + 1/2) beside the positions x(n) (energy balances correct for it).
+    static constexpr bool velocities_at_half_steps = true;
     template <class Engine>
     void step(Engine& e, double dt) {
         detail::drift(e.assembly(), dt, e.threads());
