@@ -87,9 +87,11 @@ quick = true
   viscodem_bad_study(test_before_prepare "" "" "run the prepare stage first" --stage test)
   viscodem_bad_study(consolidation_not_converged "" "[sample.consolidation]\nmax_steps = 200\n"
                      "consolidation at -30 degC did not converge in 200 steps")
-  # The platen through the sample: stopped with a diagnostic, the history up to there kept.
+  # The platen through the sample: stopped with a diagnostic, the history up to there kept. The
+  # run guard sees a grain pushed out through the bottom wall before the strain passes
+  # max_strain (either sentence will do).
   viscodem_bad_study(platen_through_sample "temperatures_C = [10.0]\namplitude_stress_Pa = 1e11" ""
-                     "unstable run stopped: cyclic test at 10 Hz stopped at t = .* is beyond max_strain")
+                     "unstable run stopped: (cyclic test at 10 Hz stopped at t = .* is beyond max_strain|run stopped at step [0-9]+ .*: body [0-9]+: position y \\[m\\] = .* it left the domain)")
 endif()
 
 # A saved sample belongs to the [sample] section it was prepared from: the test stage refuses

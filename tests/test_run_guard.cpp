@@ -7,14 +7,17 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <random>
 #include <string>
 
+#include "viscodem/boundary/platen.hpp"
 #include "viscodem/boundary/servo.hpp"
 #include "viscodem/contact/burgers.hpp"
 #include "viscodem/contact/linear.hpp"
 #include "viscodem/integrate/damping.hpp"
 #include "viscodem/integrate/velocity_verlet.hpp"
+#include "viscodem/sample/pack.hpp"
 #include "viscodem/simulation.hpp"
 
 using namespace viscodem;
@@ -211,13 +214,13 @@ TEST_CASE("energy growing without input stops the run, naming the step and the n
         const Stopped s = stopped([&] { sim.run(100000); });
         CAPTURE(s.what);
         CHECK(has(s.subject, "energy since step 1"));
-        CHECK(s.quantity == "unexplained energy [J]");
-        // E(t) = E0 exp(2.4 t) passes 1.5 E0 at t = 0.17 s = 1700 steps (it gains while it
-        // moves, so it goes by steps).
-        CHECK(s.step > 1500);
-        CHECK(s.step < 2000);
-        CHECK(s.value > 0.5 * 0.5 * 1e4 * 1e-8); // above 0.5 E0 [J]
-        CHECK(has(s.what, "more than energy_tolerance 0.5 of the turnover"));
+        CHECK(s.quantity == "energy beyond what came in [J]");
+        // E(t) = E0 exp(2.4 t) passes 2 E0 at t = 0.29 s = 2900 steps (it gains while it moves,
+        // so it goes by steps).
+        CHECK(s.step > 2600);
+        CHECK(s.step < 3300);
+        CHECK(s.value > 0.5 * 1e4 * 1e-8); // above E0 [J]
+        CHECK(has(s.what, "more than energy_tolerance 1 of the turnover"));
         CHECK(has(s.what, "Energy grows without input"));
     }
     SUBCASE("the same law booking its work as negative dissipation runs on") {
@@ -233,7 +236,7 @@ TEST_CASE("energy growing without input stops the run, naming the step and the n
         auto sim = make(0.0, true, 0.1, 0.015);
         const Stopped s = stopped([&] { sim.run(100000); });
         CAPTURE(s.what);
-        CHECK(s.quantity == "unexplained energy [J]");
+        CHECK(s.quantity == "energy beyond what came in [J]");
         CHECK(s.step > 0);
         CHECK(s.step < 200);
         CHECK(has(s.what, "an unstable time step (dt/dt_crit = "));
@@ -267,8 +270,8 @@ TEST_CASE("masses lowered behind the engine's back stop the run at the next chec
     // Through the Simulation the same change is refused at once.
     Simulation<Linear> other(a, {Linear::Params{.normal_stiffness = 1e6}},
                              {.time_step = 1e-4, .log = nullptr});
-    CHECK(has(error_of([&] { other.scale_body_masses({1e-4}); }),
-              "is above the critical time step"));
+    CHECK(
+        has(error_of([&] { other.scale_body_masses({1e-4}); }), "is above the critical time step"));
 }
 
 TEST_CASE("a body through a wall stops the run naming the body, its position and the bounds") {
@@ -277,10 +280,8 @@ TEST_CASE("a body through a wall stops the run naming the body, its position and
         Assembly a;
         a.add_box_walls({0.0, 0.0}, {0.1, 0.1});
         a.add_disc({.center = {0.05, 0.05}, .radius = 1e-3, .density = 2650.0});
-        a.add_disc({.center = {0.098, 0.05},
-                    .radius = 1e-3,
-                    .density = 2650.0,
-                    .velocity = {speed, 0.0}});
+        a.add_disc(
+            {.center = {0.098, 0.05}, .radius = 1e-3, .density = 2650.0, .velocity = {speed, 0.0}});
         Simulation<Linear> sim(a, {Linear::Params{.normal_stiffness = 1e3}}, every_step(1e-3));
         return stopped([&] { sim.run(steps); });
     };
@@ -306,14 +307,23 @@ TEST_CASE("open boxes bound bodies only where the domain says so") {
             a.domain.lower = {-1.0, -1.0};
             a.domain.upper = {1.0, 1.0};
         }
-        a.add_disc({.center = {0.05, 0.05},
-                    .radius = 1e-3,
-                    .density = 2650.0,
-                    .velocity = {-10.0, 0.0}});
+        a.add_disc(
+            {.center = {0.05, 0.05}, .radius = 1e-3, .density = 2650.0, .velocity = {-10.0, 0.0}});
         Simulation<Linear> sim(a, {Linear::Params{.normal_stiffness = 1e3}}, every_step(1e-3));
         return stopped([&] { sim.run(200); });
     };
     CHECK(run(false).step == -1);
+    // A closed obstacle (a box below the disc) encloses nothing: the disc falls past it freely.
+    {
+        Assembly a;
+        a.add_box_walls({0.0, -0.1}, {0.02, -0.08});
+        a.add_disc({.center = {0.05, 0.05}, .radius = 1e-3, .density = 2650.0});
+        Simulation<Linear> sim(
+            a, {Linear::Params{.normal_stiffness = 1e3}},
+            {.time_step = 1e-3, .gravity = {0.0, -9.81}, .log = nullptr, .guard = {.interval = 1}});
+        CHECK(stopped([&] { sim.run(500); }).step == -1);
+        CHECK(sim.assembly().body_position[0].y < -1.0);
+    }
     const Stopped s = run(true);
     CAPTURE(s.what);
     CHECK(s.step == 106); // x = 0.05 - 0.01 n < -1.001
@@ -354,9 +364,10 @@ TEST_CASE("a law's own step limit holds between kinematic bodies, and when param
     using Two = ByPhase<Rule<phase::quartz, phase::quartz, Linear>,
                         Rule<phase::bitumen, phase::any, Limited>>;
     CHECK(error_of([&] {
-              Simulation<Two> q(pair(0.0), {Linear::Params{.normal_stiffness = 1e4},
-                                            Limited::Params{.limit = 1e-9}},
-                                {.time_step = 1e-5, .log = nullptr});
+              Simulation<Two> q(
+                  pair(0.0),
+                  {Linear::Params{.normal_stiffness = 1e4}, Limited::Params{.limit = 1e-9}},
+                  {.time_step = 1e-5, .log = nullptr});
           }).empty());
 }
 
@@ -369,9 +380,7 @@ TEST_CASE("a contact with a kinematic body counts in the dynamic body's critical
     const Linear::Params p{.normal_stiffness = 1e6, .tangential_stiffness = 1e6};
     Simulation<Linear> probe(a, {p}, {.time_step = 1e-9, .log = nullptr});
     CHECK(probe.critical_time_step() == rel_approx(6.4517e-4).epsilon(1e-4));
-    CHECK(has(error_of([&] {
-                  Simulation<Linear> s(a, {p}, {.time_step = 7e-4, .log = nullptr});
-              }),
+    CHECK(has(error_of([&] { Simulation<Linear> s(a, {p}, {.time_step = 7e-4, .log = nullptr}); }),
               "is above the critical time step"));
 }
 
@@ -396,7 +405,7 @@ TEST_CASE("legitimate runs keep their energy books and never trip the guard") {
             {.time_step = 2e-5, .gravity = {0.0, -9.81}, .log = nullptr, .guard = {.interval = 1}},
             {}, {}, LocalDamping{0.3});
         CHECK(stopped([&] { sim.run(20000); }).step == -1);
-        MESSAGE("settling: largest unexplained energy / turnover ",
+        MESSAGE("settling: largest share of energy beyond what came in ",
                 sim.run_guard().largest_energy_ratio());
         CHECK(sim.run_guard().energy_checks() > 19000);
         CHECK(sim.run_guard().largest_energy_ratio() < 0.01);
@@ -415,9 +424,25 @@ TEST_CASE("legitimate runs keep their energy books and never trip the guard") {
         Simulation<Linear, VelocityVerlet> sim(a, {Linear::Params{.normal_stiffness = 1e5}},
                                                every_step(2e-5));
         CHECK(stopped([&] { sim.run(10000); }).step == -1);
-        MESSAGE("periodic gas: largest unexplained energy / turnover ",
+        MESSAGE("periodic gas: largest share of energy beyond what came in ",
                 sim.run_guard().largest_energy_ratio());
         CHECK(sim.run_guard().largest_energy_ratio() < 0.01);
+    }
+    SUBCASE("an undamped bonded pair at 0.95 of the critical step (leapfrog's energy swing)") {
+        // Leapfrog conserves m v(n-1/2) v(n+1/2) / 2 + k u^2 / 2, so the energy at whole steps
+        // swings above it by up to (omega dt)^2 / 4 of the pair's energy: omega = sqrt(2 k / m),
+        // and the engine's critical step of a disc, sqrt(m / 2 k) (its rotation), makes omega dt
+        // = 0.95 here, a swing of at most 0.226.
+        using Laws = ByPhase<Rule<phase::quartz, phase::quartz, Dashpot>>;
+        Simulation<Laws> probe(pair(1e-4), {Dashpot::Params{}},
+                               {.time_step = 1e-9, .log = nullptr});
+        Simulation<Laws> sim(pair(1e-4), {Dashpot::Params{}},
+                             every_step(0.95 * probe.critical_time_step()));
+        CHECK(stopped([&] { sim.run(20000); }).step == -1);
+        MESSAGE("bonded pair at 0.95 dt_crit: largest share of energy beyond what came in ",
+                sim.run_guard().largest_energy_ratio());
+        CHECK(sim.run_guard().largest_energy_ratio() < 0.226);
+        CHECK(sim.run_guard().largest_energy_ratio() > 0.02); // the swing is there
     }
     SUBCASE("a kinematic disc pushes a damped row of discs (its work booked)") {
         Assembly a;
@@ -428,15 +453,14 @@ TEST_CASE("legitimate runs keep their energy books and never trip the guard") {
         const Linear::Params p{.normal_stiffness = 1e5, .normal_damping_ratio = 0.3};
         Simulation<Linear> sim(a, {p}, every_step(1e-4));
         CHECK(stopped([&] { sim.run(4000); }).step == -1);
-        MESSAGE("kinematic push: largest unexplained energy / turnover ",
+        MESSAGE("kinematic push: largest share of energy beyond what came in ",
                 sim.run_guard().largest_energy_ratio());
-        // The first damped step (see the next case); after it the books close.
-        CHECK(sim.run_guard().largest_energy_ratio() < 0.34);
+        CHECK(sim.run_guard().largest_energy_ratio() < 1e-3);
     }
     SUBCASE("a wall at constant speed meets a damped row at rest (nothing stored before)") {
-        // The worst case of the first damped step: the books read a third of the turnover as
-        // unexplained at the contact's first step (RunGuardSettings::energy_tolerance), a little
-        // more with the pushed disc's kinetic energy lagging by half a step.
+        // A damped contact's first step books c v^2 dt of dissipation, of which the bodies feel
+        // about half (the dashpot lags by half a step): had the books credited dissipation, a
+        // third of the then small turnover would have read as energy from nowhere.
         Assembly a;
         for (int k = 0; k < 6; ++k)
             a.add_disc({.center = {0.0201 * k, 0.0}, .radius = 0.01, .density = 2650.0});
@@ -444,9 +468,9 @@ TEST_CASE("legitimate runs keep their energy books and never trip the guard") {
         const Linear::Params p{.normal_stiffness = 1e5, .normal_damping_ratio = 0.9};
         Simulation<Linear> sim(a, {p}, every_step(1e-4));
         CHECK(stopped([&] { sim.run(4000); }).step == -1);
-        MESSAGE("wall into a damped row: largest unexplained energy / turnover ",
+        MESSAGE("wall into a damped row: largest share of energy beyond what came in ",
                 sim.run_guard().largest_energy_ratio());
-        CHECK(sim.run_guard().largest_energy_ratio() < 0.35);
+        CHECK(sim.run_guard().largest_energy_ratio() < 1e-3);
     }
     SUBCASE("damped head-on collisions near the critical step") {
         Assembly a;
@@ -467,12 +491,67 @@ TEST_CASE("legitimate runs keep their energy books and never trip the guard") {
                   });
               }).step == -1);
         CHECK(closest > 0.85);
-        MESSAGE("damped collisions at 0.9 dt_crit: largest unexplained energy / turnover ",
+        MESSAGE("damped collisions at 0.9 dt_crit: largest share of energy beyond what came in ",
                 sim.run_guard().largest_energy_ratio());
-        // Between dynamic bodies too the first damped step of a collision reads about a third of
-        // the turnover as unexplained (0.35 at damping ratio 0.9 and 0.9 of the critical step):
-        // under the tolerance 0.5.
-        CHECK(sim.run_guard().largest_energy_ratio() < 0.4);
+        CHECK(sim.run_guard().largest_energy_ratio() < 1e-3);
+    }
+    SUBCASE("a block slides down an incline (friction, tangential dashpot: slip booked)") {
+        // The rotation held (inverse inertia 0), a disc slides at g (sin - mu cos): the slider
+        // carries the spring's force, so the books close (with the limit, the dashpot's share
+        // was booked twice and the run tripped at step 448).
+        const double r = 0.01, g = 9.81, th = 30.0 * std::numbers::pi / 180.0;
+        Assembly a;
+        const double m = 2650.0 * std::numbers::pi * r * r;
+        a.add_disc(
+            {.center = {0.0, r - m * g * std::cos(th) / 1e6}, .radius = r, .density = 2650.0});
+        a.body_inv_inertia[0] = 0.0;
+        a.add_wall({.a = {-10.0, 0.0}, .b = {10.0, 0.0}});
+        const Linear::Params p{.normal_stiffness = 1e6,
+                               .tangential_stiffness = 5e5,
+                               .friction = 0.3,
+                               .normal_damping_ratio = 0.5,
+                               .tangential_damping_ratio = 0.5};
+        Simulation<Linear> sim(a, {p},
+                               {.time_step = 1e-5,
+                                .gravity = {g * std::sin(th), -g * std::cos(th)},
+                                .log = nullptr,
+                                .guard = {.interval = 1}});
+        const auto energy = [&] {
+            return sim.assembly().kinetic_energy() + sim.stored_energy() +
+                   sim.energy_ledger().contact_dissipation + sim.gravitational_potential();
+        };
+        sim.run(1);
+        const double e0 = energy(), x0 = sim.assembly().body_position[0].x;
+        CHECK(stopped([&] { sim.run(40000); }).step == -1);
+        MESSAGE("sliding block: largest share of energy beyond what came in ",
+                sim.run_guard().largest_energy_ratio());
+        CHECK(sim.run_guard().largest_energy_ratio() < 0.01);
+        // The ledger closes: kinetic + potential + stored + dissipated stays what it was.
+        const double gravity_work = m * g * std::sin(th) * (sim.assembly().body_position[0].x - x0);
+        MESSAGE("sliding block: energy balance ", (energy() - e0) / gravity_work,
+                " of gravity's work");
+        CHECK(std::fabs(energy() - e0) < 1e-4 * gravity_work);
+    }
+    SUBCASE("damped platens consolidate a packing to rest (local damping 0.7)") {
+        // Near rest the velocities can flip every step under heavy local damping; the contacts'
+        // dashpots then book dissipation the bodies do not see (cookbook_biaxial's consolidation
+        // booked three times its walls' work), which is why the books credit none.
+        std::vector<double> sizes;
+        for (int g = 0; g < 200; ++g) sizes.push_back(1.6e-3 + 0.8e-3 * ((g * 37) % 200) / 200.0);
+        const Linear::Params grains{
+            .normal_stiffness = 1e7, .tangential_stiffness = 5e6, .normal_damping_ratio = 0.3};
+        const Linear::Params walls{.normal_stiffness = 1e7, .normal_damping_ratio = 0.3};
+        const PlatenSettings platens{.damping = 0.7, .contact_stiffness = 1e7, .max_velocity = 0.2};
+        Simulation<ByPhase<Rule<phase::quartz, phase::quartz, Linear>,
+                           Rule<phase::any, phase::wall, Linear>>,
+                   Leapfrog, StressPlatens, LocalDamping>
+            sim(pack_grains(sizes, nullptr, {.porosity = 0.2, .aspect = 2.0, .seed = 5}).assembly,
+                {grains, walls}, every_step(3e-6), {}, isotropic_platens(1e4, platens),
+                LocalDamping{0.7});
+        CHECK(stopped([&] { sim.run(40000); }).step == -1);
+        MESSAGE("platen consolidation: largest share of energy beyond what came in ",
+                sim.run_guard().largest_energy_ratio());
+        CHECK(sim.run_guard().largest_energy_ratio() < 0.1);
     }
     SUBCASE("a servo wall compresses Burgers discs (wall work, viscous dissipation)") {
         Assembly a;
@@ -488,10 +567,12 @@ TEST_CASE("legitimate runs keep their energy books and never trip the guard") {
         using Laws = ByPhase<Rule<phase::bitumen, phase::bitumen, Burgers>,
                              Rule<phase::bitumen, phase::wall, Linear>>;
         Simulation<Laws, Leapfrog, Servo> sim(
-            a, {Burgers::Params{.normal = e, .shear = e, .friction = 0.5}, Linear::Params{.normal_stiffness = 1e5}},
+            a,
+            {Burgers::Params{.normal = e, .shear = e, .friction = 0.5},
+             Linear::Params{.normal_stiffness = 1e5}},
             every_step(1e-5), {}, Servo({.target_stress = 1e4, .max_velocity = 0.05}));
         CHECK(stopped([&] { sim.run(20000); }).step == -1);
-        MESSAGE("servo on Burgers discs: largest unexplained energy / turnover ",
+        MESSAGE("servo on Burgers discs: largest share of energy beyond what came in ",
                 sim.run_guard().largest_energy_ratio());
         CHECK(sim.run_guard().largest_energy_ratio() < 0.01);
     }
@@ -499,17 +580,15 @@ TEST_CASE("legitimate runs keep their energy books and never trip the guard") {
 
 TEST_CASE("the guard's settings are checked and 0 switches the checks off") {
     CHECK(has(error_of([&] {
-                  Simulation<Linear> s(pair(0.0), {Linear::Params{.normal_stiffness = 1e4}},
-                                       {.time_step = 1e-5,
-                                        .log = nullptr,
-                                        .guard = {.energy_tolerance = 0.0}});
+                  Simulation<Linear> s(
+                      pair(0.0), {Linear::Params{.normal_stiffness = 1e4}},
+                      {.time_step = 1e-5, .log = nullptr, .guard = {.energy_tolerance = 0.0}});
               }),
               "run guard energy_tolerance must be > 0 (infinity: no energy check), got 0"));
     CHECK(has(error_of([&] {
-                  Simulation<Linear> s(pair(0.0), {Linear::Params{.normal_stiffness = 1e4}},
-                                       {.time_step = 1e-5,
-                                        .log = nullptr,
-                                        .guard = {.escape_margin = -1.0}});
+                  Simulation<Linear> s(
+                      pair(0.0), {Linear::Params{.normal_stiffness = 1e4}},
+                      {.time_step = 1e-5, .log = nullptr, .guard = {.escape_margin = -1.0}});
               }),
               "run guard escape_margin [m] must be >= 0"));
     using Laws = ByPhase<Rule<phase::quartz, phase::quartz, NaNState>>;

@@ -215,8 +215,11 @@ int main(int argc, char** argv) try {
                      num(m.shift.activation_energy_J_per_mol), num(m.shift.wlf_c1),
                      num(m.shift.wlf_c2_K), num(m.shift.vft_b_K), num(m.shift.vft_t_inf_C),
                      num(m.rms_log_residual), num(double(m.points)), &m == &master ? "1" : "0"});
-        std::cout << "master curve (" << name(m.shift.form) << "): rms log residual "
-                  << m.rms_log_residual << (&m == &master ? "  <- used" : "") << "\n";
+        std::cout << "master curve (" << name(m.shift.form) << "): "
+                  << (MasterCurveSet::converged(m)
+                          ? detail::concat("rms log residual ", m.rms_log_residual)
+                          : std::string("the fit did not converge"))
+                  << (&m == &master ? "  <- used" : "") << "\n";
     }
     CsvWriter sf(dir + "shift_factors.csv", {"temperature_C", "log10_aT_free", "log10_aT_arrhenius",
                                              "log10_aT_wlf", "log10_aT_vft"});
@@ -320,6 +323,7 @@ int main(int argc, char** argv) try {
     // 4. The zero-shear viscosity each closed-form master curve implies, against measurements: a
     // check of the data's shift, not a measurement of ours.
     nlohmann::ordered_json viscosity_check;
+    std::vector<std::string> failed; // checks whose figure came out undefined
     if (!measured.empty()) {
         CsvWriter vc(dir + "viscosity_check.csv",
                      {"sample_initial_boiling_point_C", "temperature_C", "measured_viscosity_Pa_s",
@@ -357,6 +361,16 @@ int main(int argc, char** argv) try {
         }
         for (int k = 0; k < 3; ++k) {
             const double rms = std::sqrt(log_factor_sq[k] / double(measured.size()));
+            // A form whose eta0 overflows or vanishes at a measured temperature has no factor.
+            if (!std::isfinite(rms)) {
+                failed.push_back(detail::concat(
+                    "viscosity check (", name(closed_forms[k]),
+                    "): eta0 is not finite and positive at every measured temperature "
+                    "(viscosity_check.csv), so it has no factor"));
+                viscosity_check[name(closed_forms[k])] = {{"failed", failed.back()}};
+                std::cerr << "calibrate_bitumen: " << failed.back() << "\n";
+                continue;
+            }
             viscosity_check[name(closed_forms[k])] = {{"rms_log10_factor", rms},
                                                       {"typical_factor", std::pow(10.0, rms)}};
             std::cout << "viscosity check (" << name(closed_forms[k])
@@ -399,9 +413,13 @@ int main(int argc, char** argv) try {
         md += "\n## Zero-shear viscosity against measurements\n\n" +
               std::string(viscosity_provenance) +
               ". Typical factor eta0(model)/eta(measured) (10^rms of log10), per shift form: ";
-        for (ShiftForm form : closed_forms)
-            md += detail::concat(name(form), " ",
-                                 viscosity_check[name(form)]["typical_factor"].get<double>(), "; ");
+        for (ShiftForm form : closed_forms) {
+            const auto& c = viscosity_check[name(form)];
+            md += c.contains("typical_factor")
+                      ? detail::concat(name(form), " ", c["typical_factor"].get<double>(), "; ")
+                      : detail::concat(name(form), " FAILED (", c["failed"].get<std::string>(),
+                                       "); ");
+        }
         md += "per point in viscosity_check.csv. A check of the data's shift, not a measurement "
               "of ours.\n";
     }
@@ -414,6 +432,11 @@ int main(int argc, char** argv) try {
     write_text(dir + "report.md", md);
 
     std::cout << "wrote " << dir << "\n";
+    if (!failed.empty()) {
+        std::cerr << "calibrate_bitumen: " << failed.size()
+                  << " check(s) failed (see report.md); everything else written\n";
+        return 2;
+    }
     if (!refused.empty()) {
         std::cerr << "calibrate_bitumen: " << refused.size()
                   << " requested temperature(s) refused (see report.md); everything else written\n";

@@ -49,6 +49,7 @@ Curve run(double r1, double r2, const capillary::Params& p, std::vector<double> 
         sim.step();
         gap = x[1].x - x[0].x - r1 - r2;
         const double f = sim.assembly().body_force[0].x; // pulls disc 0 towards disc 1: > 0
+        require_finite_result(detail::concat("the bridge force at gap ", gap, " m [N]"), f);
         if (f > 0.0) {
             bridge = true;
             c.rupture_lo = gap;
@@ -73,6 +74,11 @@ Curve run(double r1, double r2, const capillary::Params& p, std::vector<double> 
             ++next;
         }
     }
+    // The rupture gap is a result: a bridge that never formed, or never broke, has none.
+    if (!bridge || !(c.rupture_hi > 0.0))
+        throw result_error(detail::concat(
+            "the engine saw ", bridge ? "the bridge hold up to " : "no bridge up to ", gap,
+            " m (the law's rupture distance ", sc, " m): no rupture gap to report"));
     return c;
 }
 } // namespace
@@ -103,6 +109,7 @@ int main(int argc, char** argv) try {
     cfg.finish();
     if (by_points == by_list)
         throw input_error(config_path + ": give exactly one of 'points' and 'gaps_m'");
+    if (by_list && gaps.empty()) throw input_error(config_path + ": gaps_m is empty");
     const double sc = Capillary<>::reach(p, r1, r2); // rupture does not depend on the formula
     if (by_points) {
         if (n < 2) throw input_error(detail::concat(config_path, ": points must be >= 2, got ", n));

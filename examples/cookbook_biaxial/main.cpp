@@ -15,6 +15,7 @@
 #include "viscodem/boundary/platen.hpp"
 #include "viscodem/contact/linear.hpp"
 #include "viscodem/io/csv.hpp"
+#include "viscodem/io/exit_status.hpp"
 #include "viscodem/measure/stress.hpp"
 #include "viscodem/sample/pack.hpp"
 #include "viscodem/simulation.hpp"
@@ -24,7 +25,7 @@ using namespace viscodem;
 using Laws =
     ByPhase<Rule<phase::quartz, phase::quartz, Linear>, Rule<phase::any, phase::wall, Linear>>;
 
-int main(int argc, char** argv) {
+int main(int argc, char** argv) try {
     const std::filesystem::path out =
         argc > 2 && std::string(argv[1]) == "--out" ? argv[2] : "out/cookbook_biaxial";
     std::filesystem::create_directories(out);
@@ -88,7 +89,16 @@ int main(int argc, char** argv) {
     int n = 0;
     for (std::size_t k = 0; k < axial.size(); ++k)
         if (axial[k] >= 0.10) residual += deviator[k], sin_residual += sin_phi[k], ++n;
+    // The friction angles are the results: a run that never reached the residual state, or a
+    // stress ratio that is not one (sin phi outside [-1, 1]), is a failure, not an angle of 0.
+    if (n == 0)
+        throw result_error(detail::concat("no row reached 10 % axial strain (the last at ",
+                                          axial.empty() ? 0.0 : axial.back(),
+                                          "): no residual friction angle"));
     residual /= n, sin_residual /= n;
+    for (const double s : {sin_phi[peak], sin_residual})
+        if (!(std::fabs(s) <= 1.0))
+            throw result_error(detail::concat("sin phi = ", s, " is not the sine of an angle"));
     const auto degrees = [](double s) { return std::asin(s) * 180.0 / std::numbers::pi; };
     std::printf("peak: q = %.4g Pa at axial strain %.3f, sin phi = %.3f (phi = %.1f deg)\n",
                 deviator[peak], axial[peak], sin_phi[peak], degrees(sin_phi[peak]));
@@ -100,4 +110,7 @@ int main(int argc, char** argv) {
                        "contact_friction"});
     summary.row({sigma3, deviator[peak], axial[peak], sin_phi[peak], residual, sin_residual,
                  grains.friction});
+    return 0;
+} catch (...) {
+    return failure_exit("cookbook_biaxial");
 }

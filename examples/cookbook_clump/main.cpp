@@ -18,12 +18,13 @@
 
 #include "viscodem/contact/linear.hpp"
 #include "viscodem/io/csv.hpp"
+#include "viscodem/io/exit_status.hpp"
 #include "viscodem/sample/clump.hpp"
 #include "viscodem/simulation.hpp"
 
 using namespace viscodem;
 
-int main(int argc, char** argv) {
+int main(int argc, char** argv) try {
     const std::filesystem::path out =
         argc > 2 && std::string(argv[1]) == "--out" ? argv[2] : "out/cookbook_clump";
     std::filesystem::create_directories(out);
@@ -81,6 +82,9 @@ int main(int argc, char** argv) {
     });
 
     const double weight = g * sim.assembly().body_mass[b];
+    require_finite_result("flight position error [m]", position_error);
+    require_finite_result("energy balance [J]", balance);
+    require_finite_result("mean floor force [N]", floor_sum);
     std::printf("free flight: largest deviation from the closed form %.3g m, angle %.3g rad\n",
                 position_error, angle_error);
     std::printf("shape: pebble distances constant to %.3g (relative)\n", shape_error);
@@ -95,4 +99,7 @@ int main(int argc, char** argv) {
                        "mean_floor_force_N"});
     summary.row({position_error, angle_error, shape_error, balance, energy0,
                  sim.assembly().kinetic_energy(), weight, floor_sum});
+    return 0;
+} catch (...) {
+    return failure_exit("cookbook_clump");
 }

@@ -12,6 +12,7 @@
 // J the contact's creep compliance (the ramp convolved with it: burgers::ramp_creep_recovery),
 // K_net the network's static stiffness against the platen with springs (K_m, K_m / 2)
 // (measure/network_stiffness.hpp). No fitted constant.
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <limits>
@@ -22,13 +23,14 @@
 #include "viscodem/contact/burgers.hpp"
 #include "viscodem/contact/linear.hpp"
 #include "viscodem/io/csv.hpp"
+#include "viscodem/io/exit_status.hpp"
 #include "viscodem/measure/network_stiffness.hpp"
 #include "viscodem/sample/pack.hpp"
 #include "viscodem/simulation.hpp"
 
 using namespace viscodem;
 
-int main(int argc, char** argv) {
+int main(int argc, char** argv) try {
     const std::filesystem::path out =
         argc > 2 && std::string(argv[1]) == "--out" ? argv[2] : "out/cookbook_creep";
     std::filesystem::create_directories(out);
@@ -77,6 +79,10 @@ int main(int argc, char** argv) {
         });
     };
     const double k_net = network([](const ContactView& c) { return c.overlap > 0.0; });
+    // The closed form divides by it: a network that carries nothing has no closed form.
+    if (!(k_net > 0.0) || !std::isfinite(k_net))
+        throw result_error(detail::concat("network stiffness against the platen ", k_net,
+                                          " N/m: the packing does not carry the platen"));
     const auto closed_form = [&](double t) { // strain
         const double j = burgers::creep_compliance(normal, t) - 1.0 / normal.maxwell_stiffness;
         return (f0 * j + burgers::ramp_creep_recovery(normal, f1 - f0, ramp, 1e30, t)) *
@@ -112,5 +118,11 @@ int main(int argc, char** argv) {
                       {"network_stiffness_start_N_per_m", "network_stiffness_end_N_per_m",
                        "jump_strain", "jump_closed_form_strain", "late_creep_rate_per_s",
                        "late_creep_rate_closed_form_per_s", "maxwell_creep_rate_per_s"});
+    require_finite_result("jump strain", jump);
+    require_finite_result("late creep rate [1/s]", rate);
+    require_finite_result("network stiffness at the end [N/m]", k_end);
     summary.row({k_net, k_end, jump, closed_form(0.02), rate, rate_closed, maxwell});
+    return 0;
+} catch (...) {
+    return failure_exit("cookbook_creep");
 }

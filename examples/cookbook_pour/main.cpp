@@ -10,6 +10,7 @@
 
 #include "viscodem/contact/linear.hpp"
 #include "viscodem/io/csv.hpp"
+#include "viscodem/io/exit_status.hpp"
 #include "viscodem/io/history.hpp"
 #include "viscodem/measure/porosity.hpp"
 #include "viscodem/simulation.hpp"
@@ -20,7 +21,7 @@ using namespace viscodem;
 using Laws =
     ByPhase<Rule<phase::quartz, phase::quartz, Linear>, Rule<phase::any, phase::wall, Linear>>;
 
-int main(int argc, char** argv) {
+int main(int argc, char** argv) try {
     const std::filesystem::path out =
         argc > 2 && std::string(argv[1]) == "--out" ? argv[2] : "out/cookbook_pour";
     std::filesystem::create_directories(out);
@@ -72,6 +73,9 @@ int main(int argc, char** argv) {
         top = std::max(top, rest.pebble_position[p].y + rest.pebble_radius[p]);
     const double drop = potential0 - sim.gravitational_potential();
     const double kinetic = sim.assembly().kinetic_energy(), phi = fraction(sim);
+    if (!(drop > 0.0) || !(phi > 0.0))
+        throw result_error(detail::concat("the discs did not pour: potential-energy drop ", drop,
+                                          " J, packing fraction in the window ", phi));
     std::printf("at rest: kinetic energy %.3e J = %.2e of the potential-energy drop %.4g J\n",
                 kinetic, kinetic / drop, drop);
     std::printf("floor carries %.6g N (mean of the last 0.1 s) of the weight %.6g N (ratio %.6f)\n",
@@ -82,4 +86,7 @@ int main(int argc, char** argv) {
                       {"packing_fraction", "kinetic_energy_J", "potential_energy_drop_J",
                        "weight_N", "mean_floor_force_N", "window_top_m", "pile_top_m"});
     summary.row({phi, kinetic, drop, weight, floor_sum, window.upper.y, top});
+    return 0;
+} catch (...) {
+    return failure_exit("cookbook_pour");
 }

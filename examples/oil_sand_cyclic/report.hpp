@@ -160,7 +160,11 @@ inline Study read_study(Config& cfg, const std::filesystem::path& base) {
     if (sample.has("checkpoint"))
         throw input_error(detail::concat(cfg.where(), ": ", sample.path("checkpoint"),
                                          " belongs at the top level: give [checkpoint]"));
+    if (sample.has("run_guard"))
+        throw input_error(detail::concat(cfg.where(), ": ", sample.path("run_guard"),
+                                         " belongs at the top level: give [run_guard]"));
     s.checkpoint = oilsand::read_checkpoint_options(cfg);
+    c.guard = oilsand::read_run_guard(cfg); // the consolidations' too (below)
     {
         std::uint64_t h = 1469598103934665603ull;
         for (unsigned char ch : sample.canonical_text()) h = (h ^ ch) * 1099511628211ull;
@@ -169,6 +173,7 @@ inline Study read_study(Config& cfg, const std::filesystem::path& base) {
         s.sample_fingerprint = hex.str();
     }
     s.sample = oilsand::read_run_config(sample, base);
+    s.sample.consolidation.guard = c.guard;
     cfg.finish();
     return s;
 }

@@ -92,7 +92,8 @@ int main(int argc, char** argv) try {
               << r.contact_stress_tensor.mean() << " Pa, " << total << " s\n";
     return r.converged ? 0 : 3;
 } catch (const viscodem::instability_error& e) {
-    std::cerr << "oil_sand_sample: unstable: " << e.what() << "\n";
+    std::cerr << "oil_sand_sample: unstable: " << e.what()
+              << "\n(the files written so far are kept)\n";
     return 2;
 } catch (const std::exception& e) {
     std::cerr << "oil_sand_sample: " << e.what() << "\n";

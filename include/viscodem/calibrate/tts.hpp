@@ -426,15 +426,29 @@ struct MasterCurveSet {
     const MasterCurve& best_closed_form() const {
         const MasterCurve* best = nullptr;
         for (const auto& m : fits) {
-            if (m.shift.form == ShiftForm::free) continue;
+            if (m.shift.form == ShiftForm::free || !converged(m)) continue;
             if (!best || m.rms_log_residual < best->rms_log_residual * (1.0 - 1e-9)) best = &m;
         }
-        require(best != nullptr, "master curve: no closed-form shift was fitted");
+        require(best != nullptr,
+                "master curve: no closed-form shift fitted the data to a finite residual");
         return *best;
     }
-    /// A choice as parse_shift_choice gives it: one form, or the best closed form.
+    /// A choice as parse_shift_choice gives it: one form, or the best closed form. A chosen form
+    /// whose fit did not converge to finite values is refused, not used.
     const MasterCurve& chosen(std::optional<ShiftForm> choice) const {
-        return choice ? of(*choice) : best_closed_form();
+        if (!choice) return best_closed_form();
+        const MasterCurve& m = of(*choice);
+        if (!converged(m))
+            throw result_error(detail::concat("master curve with the ", name(*choice),
+                                              " shift: the fit did not converge (rms log "
+                                              "residual ",
+                                              m.rms_log_residual, ")"));
+        return m;
+    }
+    /// The fit came to a finite residual and finite model parameters.
+    static bool converged(const MasterCurve& m) {
+        return std::isfinite(m.rms_log_residual) && std::isfinite(m.model.glassy_modulus_Pa) &&
+               std::isfinite(m.model.crossover_rad_s) && std::isfinite(m.model.rheological_index);
     }
 };
 

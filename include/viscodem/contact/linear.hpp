@@ -99,9 +99,13 @@ struct Linear {
             ft = std::copysign(limit, ft);
             const double damping_part = ct * k.tangential_velocity;
             r.state.tangential_spring_force = ft - damping_part;
+            // The slider is in series with the spring, so it carries the spring's force, not the
+            // limit: booked with ft, the dashpot's share ct v of it counted twice (a sliding
+            // block dissipated more than gravity put in).
             if (p.tangential_stiffness > 0.0)
-                r.dissipated +=
-                    ft * (spring_t - r.state.tangential_spring_force) / p.tangential_stiffness;
+                r.dissipated += r.state.tangential_spring_force *
+                                (spring_t - r.state.tangential_spring_force) /
+                                p.tangential_stiffness;
             r.dissipated += damping_part * k.tangential_velocity * k.dt;
         } else {
             r.state.tangential_spring_force = spring_t;

@@ -59,6 +59,21 @@ private:
     double value_;
 };
 
+/// A computed result (a fit, an error figure, a modulus) that came out undefined: reported as a
+/// failure, never written as 0 or NaN.
+class result_error : public std::runtime_error {
+public:
+    using std::runtime_error::runtime_error;
+};
+
+/// v when it is finite; otherwise result_error naming `what`.
+inline double require_finite_result(std::string_view what, double v) {
+    if (!std::isfinite(v))
+        throw result_error(
+            detail::concat(what, " is ", v, ", not a finite number: the computation failed"));
+    return v;
+}
+
 inline void require(bool ok, std::string_view what) {
     if (!ok) throw input_error(std::string(what));
 }

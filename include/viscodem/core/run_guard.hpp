@@ -13,11 +13,11 @@
 //              size: bodies are wrapped only at rebuilds), open directions whose Domain bounds are
 //              set, and the bounding box of walls that close on themselves;
 //   energy     where every law in use keeps its energy (keeps_energy_books): the kinetic and
-//              stored energy against what the books explain since they were opened,
-//                E - E0 = W_walls + W_gravity + W_kinematic - D - R,
-//              (D dissipated by contacts and damping, R removed by mass rescaling); the run stops
-//              when the left side exceeds the right by more than energy_tolerance times the
-//              energy turnover E0 + |W_walls| + |W_gravity| + |W_kinematic| + D + |R|.
+//              stored energy against what came in since the books were opened,
+//                E - E0 <= W_walls + W_gravity + W_kinematic - R (+ what laws book as put in),
+//              (R removed by mass rescaling; dissipation is not credited, see check_energy); the
+//              run stops when the left side exceeds the right by more than energy_tolerance
+//              times the energy turnover E0 + |W_walls| + |W_gravity| + |W_kinematic| + |R|.
 // The books are opened at the end of the first step after construction, the start of a run, a
 // restore, a change of masses or walls through the Simulation, or new overlap budgets; and again
 // whenever a check finds masses (not rescaled by the engine) or parameters changed. A program
@@ -51,13 +51,13 @@ struct RunGuardSettings {
     /// Steps between two checks; 0: none (the time step is still refused at the start of every
     /// run and at neighbour rebuilds). 1 stops a run at the step a non-finite value appears.
     std::size_t interval = 64;
-    /// The energy check trips when the energy exceeds what the books explain by more than this
-    /// fraction of the energy turnover (see the header); infinity: no energy check. A damped
-    /// contact books the dissipation of its first step, c v^2 dt, of which the bodies feel half
-    /// (the explicit step lags the dashpot by half a step): a run that starts at rest and meets
-    /// its first damped contact reads up to a third of its turnover as unexplained for a few
-    /// steps. 0.5 stays above that; an instability drives the share towards 1.
-    double energy_tolerance = 0.5;
+    /// The energy check trips when kinetic + stored energy exceeds what came in by more than
+    /// this fraction of the energy turnover (see the header); infinity: no energy check.
+    /// Leapfrog's energy at whole steps oscillates about the one it conserves by up to
+    /// (omega dt)^2 / 4 of a mode's energy: up to half of it for the fastest mode at the
+    /// engine's critical step. 1 leaves a factor 2 above that; an instability grows past any
+    /// bound.
+    double energy_tolerance = 1.0;
     /// A body has left the domain when its centroid lies beyond the bounds by more than its own
     /// extent (its pebbles' farthest point from the centroid) plus this margin [m]; infinity: no
     /// domain check.
@@ -87,9 +87,9 @@ std::string_view type_name() {
 }
 
 template <class T>
-struct is_std_array : std::false_type {};
+struct is_field_array : std::false_type {};
 template <class T, std::size_t N>
-struct is_std_array<std::array<T, N>> : std::true_type {};
+struct is_field_array<std::array<T, N>> : std::true_type {};
 
 /// An archive for the serialize hooks (contact/concepts.hpp) that finds the first field that is
 /// not a finite number.
@@ -111,9 +111,10 @@ struct FiniteProbe {
         } else if constexpr (std::is_same_v<T, Vec2>) {
             if (!std::isfinite(v.x)) (*this)(concat(name, ".x"), v.x);
             if (!std::isfinite(v.y)) (*this)(concat(name, ".y"), v.y);
-        } else if constexpr (is_std_array<T>::value) {
-            for (std::size_t k = 0; k < v.size() && !found; ++k) (*this)(concat(name, "[", k, "]"), v[k]);
-        } else if constexpr (requires(FiniteProbe& p) { v.serialize(p); }) {
+        } else if constexpr (is_field_array<T>::value) {
+            for (std::size_t k = 0; k < v.size() && !found; ++k)
+                (*this)(concat(name, "[", k, "]"), v[k]);
+        } else if constexpr (requires(FiniteProbe & p) { v.serialize(p); }) {
             FiniteProbe inner;
             v.serialize(inner);
             if (inner.found) {
@@ -161,9 +162,8 @@ inline std::string pebble_description(const Assembly& a, std::uint32_t p) {
 template <class Sim>
 std::string contact_description(const Assembly& a, std::size_t rule, std::uint32_t i,
                                 std::uint32_t j, bool wall) {
-    return concat("contact of ", rule_description<Sim>(rule), " between ",
-                  pebble_description(a, i), " and ",
-                  wall ? concat("wall ", j) : pebble_description(a, j));
+    return concat("contact of ", rule_description<Sim>(rule), " between ", pebble_description(a, i),
+                  " and ", wall ? concat("wall ", j) : pebble_description(a, j));
 }
 
 inline std::string body_description(const Assembly& a, std::size_t b) {
@@ -180,8 +180,9 @@ public:
     /// from outside the engine within a run.
     void restart_books() { pending_ = true; }
 
-    /// The largest ratio of unexplained energy to turnover the energy checks have found so far
-    /// (0: none ran), and how many ran: the margin a run kept below energy_tolerance.
+    /// The largest ratio of the energy beyond what came in to the turnover that the energy
+    /// checks have found so far (negative: the energy stayed below what came in; -infinity:
+    /// none ran), and how many ran: the margin a run kept below energy_tolerance.
     double largest_energy_ratio() const { return largest_ratio_; }
     std::size_t energy_checks() const { return energy_checks_; }
 
@@ -284,7 +285,7 @@ private:
             double& e = extent_[a.pebble_body[p]];
             e = std::fmax(e, norm(a.pebble_local[p]) + a.pebble_radius[p]);
         }
-        walls_closed_ = walls_close(a.walls);
+        walls_closed_ = walls_close(a);
         const auto used = rules_in_use(sim);
         books_ = std::isfinite(s_.energy_tolerance);
         detail::for_each_rule_of<Sim>([&](auto r) {
@@ -368,24 +369,32 @@ private:
         const double walls = l.wall_work - wall_work0_;
         const double lost = l.contact_dissipation + l.damping_dissipation - lost0_;
         const double rescaled = l.mass_rescaling - rescaled0_;
-        const double explained = gravity_work_ + walls + kinematic_work_ - lost - rescaled;
-        const double excess = kinetic + stored - energy0_ - explained;
+        // Dissipation is not credited: the explicit step lags a dashpot by half a step, so a law
+        // books c v^2 dt from the velocity it sees while the bodies, whose velocity may have
+        // turned, feel less, or even take energy from it (a packing at rest whose velocities
+        // flip every step under local damping booked twice the work its walls did). What laws
+        // book as energy they put in (negative dissipation) counts as input.
+        const double came_in =
+            gravity_work_ + walls + kinematic_work_ - rescaled - std::fmin(lost, 0.0);
+        const double excess = kinetic + stored - energy0_ - came_in;
         const double turnover = energy0_ + std::fabs(gravity_work_) + std::fabs(walls) +
-                                std::fabs(kinematic_work_) + std::fabs(lost) + std::fabs(rescaled);
+                                std::fabs(kinematic_work_) + std::fabs(rescaled) +
+                                std::fmax(-lost, 0.0);
         ++energy_checks_;
         if (turnover > 0.0) largest_ratio_ = std::fmax(largest_ratio_, excess / turnover);
         if (!(excess > s_.energy_tolerance * turnover)) return;
-        stop(sim, detail::concat("energy since step ", open_step_, " (t = ", open_time_, " s)"),
-             "unexplained energy [J]", excess,
-             detail::concat(
-                 "more than energy_tolerance ", s_.energy_tolerance, " of the turnover ",
-                 turnover, " J: kinetic ", kinetic, " J + stored ", stored,
-                 " J now against ", energy0_, " J then; work by gravity ", gravity_work_,
-                 " J, by walls ", walls, " J, by kinematic bodies ", kinematic_work_,
-                 " J; dissipated ", lost, " J, removed by mass rescaling ", rescaled,
-                 " J. Energy grows without input: an unstable time step (", time_step_note(sim),
-                 "), a law that makes energy, or a state changed between steps without "
-                 "run_guard().restart_books()"));
+        stop(
+            sim, detail::concat("energy since step ", open_step_, " (t = ", open_time_, " s)"),
+            "energy beyond what came in [J]", excess,
+            detail::concat("more than energy_tolerance ", s_.energy_tolerance, " of the turnover ",
+                           turnover, " J: kinetic ", kinetic, " J + stored ", stored,
+                           " J now against ", energy0_, " J then; work by gravity ", gravity_work_,
+                           " J, by walls ", walls, " J, by kinematic bodies ", kinematic_work_,
+                           " J, removed by mass rescaling ", rescaled, " J (dissipated ", lost,
+                           " J, not credited). Energy grows without input: an unstable time step (",
+                           time_step_note(sim),
+                           "), a law that makes energy, or a state changed between steps without "
+                           "run_guard().restart_books()"));
     }
 
     // ---- non-finite values ------------------------------------------------------------------
@@ -394,16 +403,20 @@ private:
     void check_finite(const Sim& sim) const {
         const Assembly& a = sim.assembly();
         const auto note = [&] {
+            if (s_.interval == 1)
+                return detail::concat(time_step_note(sim), "; it appeared in this step");
             return detail::concat(
                 time_step_note(sim),
-                "; a value that is not finite reaches every body it touches within steps, so "
-                "the first one found at this check (interval ",
-                s_.interval, " steps) may be a consequence: interval 1 stops at its first step");
+                "; a value that is not finite reaches every body it touches within steps, so the "
+                "first one found at this check (every ",
+                s_.interval,
+                " steps) may be a consequence: guard.interval = 1 stops at its "
+                "first step");
         };
         detail::for_each_rule_of<Sim>([&](auto r) {
             constexpr std::size_t R = decltype(r)::value;
             using State = typename Sim::template law_t<R>::State;
-            if constexpr (requires(State& s, detail::FiniteProbe& p) { s.serialize(p); }) {
+            if constexpr (requires(State & s, detail::FiniteProbe & p) { s.serialize(p); }) {
                 const auto& L = sim.template contacts<R>();
                 const auto visit = [&](const std::vector<State>& states,
                                        const std::vector<std::uint32_t>& i,
@@ -448,27 +461,40 @@ private:
             }
             const bool fx = !std::isfinite(f.x), fy = !std::isfinite(f.y);
             stop(sim, detail::body_description(a, b),
-                 fx ? "force x [N]" : fy ? "force y [N]" : "torque [N m]",
-                 fx ? f.x : fy ? f.y : a.body_torque[b], note());
+                 fx   ? "force x [N]"
+                 : fy ? "force y [N]"
+                      : "torque [N m]",
+                 fx   ? f.x
+                 : fy ? f.y
+                      : a.body_torque[b],
+                 note());
         }
         for (std::size_t b = 0; b < a.body_count(); ++b) {
             const Vec2 x = a.body_position[b], v = a.body_velocity[b];
             const std::pair<const char*, double> q[] = {
-                {"position x [m]", x.x},           {"position y [m]", x.y},
-                {"velocity x [m/s]", v.x},         {"velocity y [m/s]", v.y},
-                {"angle [rad]", a.body_angle[b]}, {"angular velocity [rad/s]", a.body_angular_velocity[b]}};
+                {"position x [m]", x.x},
+                {"position y [m]", x.y},
+                {"velocity x [m/s]", v.x},
+                {"velocity y [m/s]", v.y},
+                {"angle [rad]", a.body_angle[b]},
+                {"angular velocity [rad/s]", a.body_angular_velocity[b]}};
             for (const auto& [name, value] : q)
-                if (!std::isfinite(value)) stop(sim, detail::body_description(a, b), name, value, note());
+                if (!std::isfinite(value))
+                    stop(sim, detail::body_description(a, b), name, value, note());
         }
         for (std::size_t w = 0; w < a.walls.size(); ++w) {
             const Wall& wall = a.walls[w];
-            const std::pair<const char*, double> q[] = {
-                {"end a x [m]", wall.a.x},         {"end a y [m]", wall.a.y},
-                {"end b x [m]", wall.b.x},         {"end b y [m]", wall.b.y},
-                {"velocity x [m/s]", wall.velocity.x}, {"velocity y [m/s]", wall.velocity.y},
-                {"force x [N]", wall.force.x},     {"force y [N]", wall.force.y}};
+            const std::pair<const char*, double> q[] = {{"end a x [m]", wall.a.x},
+                                                        {"end a y [m]", wall.a.y},
+                                                        {"end b x [m]", wall.b.x},
+                                                        {"end b y [m]", wall.b.y},
+                                                        {"velocity x [m/s]", wall.velocity.x},
+                                                        {"velocity y [m/s]", wall.velocity.y},
+                                                        {"force x [N]", wall.force.x},
+                                                        {"force y [N]", wall.force.y}};
             for (const auto& [name, value] : q)
-                if (!std::isfinite(value)) stop(sim, detail::concat("wall ", w), name, value, note());
+                if (!std::isfinite(value))
+                    stop(sim, detail::concat("wall ", w), name, value, note());
         }
     }
 
@@ -538,8 +564,11 @@ private:
 
     // ---- the domain -------------------------------------------------------------------------
 
-    /// Every end point meets another wall's: the walls enclose the bodies.
-    static bool walls_close(const std::vector<Wall>& walls) {
+    /// Every end point meets another wall's, and most bodies lie within the walls' bounding box:
+    /// the walls enclose the bodies (a closed obstacle that bodies fall past does not; a body
+    /// that left in the step before the books opened does not make them open).
+    static bool walls_close(const Assembly& a) {
+        const std::vector<Wall>& walls = a.walls;
         if (walls.size() < 3 || walls.size() > 4096) return false;
         Vec2 lo = walls[0].a, hi = walls[0].a;
         for (const Wall& w : walls)
@@ -547,6 +576,10 @@ private:
                 lo = {std::fmin(lo.x, p.x), std::fmin(lo.y, p.y)};
                 hi = {std::fmax(hi.x, p.x), std::fmax(hi.y, p.y)};
             }
+        std::size_t inside = 0;
+        for (const Vec2 x : a.body_position)
+            inside += x.x >= lo.x && x.x <= hi.x && x.y >= lo.y && x.y <= hi.y;
+        if (2 * inside < a.body_count()) return false;
         const double tol = 1e-9 * std::fmax(hi.x - lo.x, hi.y - lo.y);
         for (std::size_t k = 0; k < walls.size(); ++k)
             for (Vec2 p : {walls[k].a, walls[k].b}) {
@@ -604,8 +637,8 @@ private:
                      c == 0 ? "position x [m]" : "position y [m]", pos[c],
                      detail::concat(
                          "it left the domain: at (", x.x, ", ", x.y, ") m it lies ", beyond,
-                         " m beyond ", axis[c].what, " [", axis[c].lo, ", ", axis[c].hi,
-                         "] m in ", c == 0 ? "x" : "y", ", more than its extent ", extent_[b],
+                         " m beyond ", axis[c].what, " [", axis[c].lo, ", ", axis[c].hi, "] m in ",
+                         c == 0 ? "x" : "y", ", more than its extent ", extent_[b],
                          " m + escape_margin ", s_.escape_margin,
                          " m (through a wall in one step, or thrown out: ", time_step_note(sim),
                          ")"));
@@ -632,7 +665,7 @@ private:
     std::uint64_t mass_print_ = 0, params_print_ = 0;
     std::size_t rescalings_ = 0;
     bool checked_ = false;
-    double largest_ratio_ = 0.0;
+    double largest_ratio_ = -std::numeric_limits<double>::infinity();
     std::size_t energy_checks_ = 0;
 };
 

@@ -418,7 +418,11 @@ inline std::pair<Distortion, Distortion> fit_distortion(std::span<const double> 
     const Eigen::MatrixXd x = Eigen::ColPivHouseholderQR<Eigen::MatrixXd>(a).solve(rhs);
     const auto of = [&](Eigen::Index c) {
         const double first = std::hypot(x(2, c), x(3, c));
-        if (!(first > 0.0)) return Distortion{};
+        // Harmonics of a signal without a fundamental are no fraction of it: undefined, not 0
+        // (0 would read as a clean sinusoid).
+        if (!(first > 0.0))
+            return Distortion{std::numeric_limits<double>::quiet_NaN(),
+                              std::numeric_limits<double>::quiet_NaN()};
         return Distortion{std::hypot(x(4, c), x(5, c)) / first,
                           std::hypot(x(6, c), x(7, c)) / first};
     };
@@ -632,6 +636,18 @@ inline Summary analyse(std::span<const double> time, std::span<const double> str
     s.lsq = internal::fit_window(time, stress, strain, o.frequency, o.start_time, w);
     std::tie(s.stress_distortion, s.strain_distortion) =
         internal::fit_distortion(time, stress, strain, o.frequency, o.start_time, w);
+    // Without a response at the loading frequency there is no |E*| and no phase: a failure, not
+    // a modulus of inf or a phase of 0.
+    const auto responds = [&](const char* signal, const SinusoidFit& fit) {
+        if (!(fit.amplitude() > 0.0) || !std::isfinite(fit.amplitude()))
+            throw result_error(detail::concat(
+                "dynamic: the ", signal, " has amplitude ", fit.amplitude(), " at ", o.frequency,
+                " Hz over the measured cycles: no modulus or phase angle to report"));
+    };
+    responds("stress", s.lsq.stress);
+    responds("strain", s.lsq.strain);
+    require_finite_result("dynamic: |E*| of the fit [Pa]", s.lsq.modulus);
+    require_finite_result("dynamic: phase angle of the fit [deg]", s.lsq.phase_deg);
     return s;
 }
 

@@ -113,6 +113,7 @@ struct ConsolidationOptions {
     double blow_up_factor = 20.0;   ///< guard: wall stress above this x target stops
     std::string history_csv;        ///< BoxHistory path; empty: none
     std::size_t history_every = 100;
+    RunGuardSettings guard{}; ///< the engine's run guard (core/run_guard.hpp)
 
     void validate() const {
         require_positive("consolidation target_stress_Pa", target_stress);
@@ -585,7 +586,8 @@ inline ConsolidationResult consolidate(OilSandSample sample, const OilSandParame
     internal::multiply_masses(a, out.mass_scaling_max);
     out.time_step = dt_true * std::sqrt(out.mass_scaling_max);
 
-    const Settings settings{.time_step = out.time_step, .max_initial_overlap = 0.2, .log = nullptr};
+    const Settings settings{
+        .time_step = out.time_step, .max_initial_overlap = 0.2, .log = nullptr, .guard = o.guard};
     // The wall velocity cap keeps its impact stress (~ v sqrt(k m)) under density scaling.
     const double cap = o.max_velocity / std::sqrt(out.mass_scaling_max);
     const auto finish = [&](auto& sim) {

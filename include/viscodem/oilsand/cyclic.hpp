@@ -85,6 +85,7 @@ struct CyclicOptions {
     double mass_scaling = 0.0;
     /// Platen mass [kg]; 0: a tenth of the scaled sample mass (at least 6 dt^2 K_c).
     double platen_mass = 0.0;
+    RunGuardSettings guard{}; ///< the engine's run guard (core/run_guard.hpp)
     std::string history_csv{}; ///< time_s,stress_Pa,strain (compression positive); empty: none
     std::string vtk_dir{};     ///< VTK snapshots of the last cycle; empty: none
     std::string vtk_prefix = "case";
@@ -368,6 +369,7 @@ inline CyclicCase run_cyclic_case(const SampleData& prepared, const LawParameter
     // Contacts that form during the test (grains meeting where bitumen flowed away) can be
     // stiffer than those the masses were scaled for: rescaled at each rebuild (as PFC does).
     settings.mass_rescaling_safety = o.safety_factor;
+    settings.guard = o.guard;
     const double t0 = prepared.time;
     // Platen mass: a tenth of the (scaled) sample, and at least what the explicit step needs
     // on the wall contacts' springs; light enough that its own resonance on the sample is
@@ -578,7 +580,9 @@ inline CyclicCase run_cyclic_case(const SampleData& prepared, const LawParameter
 /// can differ from the fitted phase (the fundamental's).
 inline double strain_fit_residual(const dynamic::Summary& s) {
     const double a = s.lsq.strain.amplitude();
-    return a > 0.0 ? s.lsq.strain.rms_residual / a : 0.0;
+    // A strain without a fundamental is no sinusoid at all (analyse refuses it): not a residual
+    // of 0, which would pass every check.
+    return a > 0.0 ? s.lsq.strain.rms_residual / a : std::numeric_limits<double>::infinity();
 }
 
 /// How far the peak method's phase may stray from the fitted one [deg], given how far the strain
@@ -597,12 +601,12 @@ inline double peak_phase_shift_bound_deg(const dynamic::Summary& s) {
     return peak_phase_shift_bound_deg(strain_fit_residual(s));
 }
 
-/// Contact dissipation per unit volume and cycle, mean over the cycles after skip [J/m^3] (0
-/// when there are none).
+/// Contact dissipation per unit volume and cycle, mean over the cycles after skip [J/m^3] (NaN
+/// when there are none: no measurement, not a dissipation of 0).
 inline double mean_dissipated_per_cycle(const CyclicCase& c) {
     const auto& d = c.dissipated_per_cycle;
     const std::size_t skip = c.summary.skip;
-    if (d.size() <= skip) return 0.0;
+    if (d.size() <= skip) return std::numeric_limits<double>::quiet_NaN();
     double sum = 0.0;
     for (std::size_t k = skip; k < d.size(); ++k) sum += d[k];
     return sum / double(d.size() - skip);

@@ -40,6 +40,18 @@ inline CheckpointOptions read_checkpoint_options(Config& cfg) {
     return c;
 }
 
+/// [run_guard]: the checks that stop a run that went wrong (core/run_guard.hpp,
+/// docs/reliability.md): interval (steps between checks, 0: none), energy_tolerance (of the
+/// energy turnover), escape_margin_m.
+inline RunGuardSettings read_run_guard(Config& cfg) {
+    RunGuardSettings g;
+    Config& t = cfg.table("run_guard");
+    g.interval = t.get_count("interval", g.interval, 0, std::size_t(1) << 53);
+    g.energy_tolerance = t.get_in("energy_tolerance", g.energy_tolerance, 1e-9, 1e9);
+    g.escape_margin = t.get_in("escape_margin_m", g.escape_margin, 0.0, 1e9);
+    return g;
+}
+
 /// A fingerprint of a config file's content (keys sorted, as Config::canonical_text) without its
 /// [checkpoint] table: a run resumes from a checkpoint of the same inputs only, and may take
 /// checkpoints more or less often than the run that wrote it.
@@ -167,6 +179,7 @@ inline RunConfig read_run_config(Config& cfg, const std::filesystem::path& base)
         s.get_in("platen_max_velocity_m_per_s", c.platen_max_velocity, 0.0, 1e6);
     c.history_every = s.get_count("history_every", c.history_every, 1, 1000000000);
     r.checkpoint = read_checkpoint_options(cfg);
+    c.guard = read_run_guard(cfg);
 
     auto& im = cfg.table("micrograph");
     MicrographOptions& mo = r.micrograph;
