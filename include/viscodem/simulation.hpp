@@ -394,15 +394,15 @@ public:
     Damping& damping() {
         return damping_;
     }
+    const Damping& damping() const {
+        return damping_;
+    }
     /// The run's checks; restart_books() after changing the state from outside within a run.
     RunGuard& run_guard() {
         return guard_;
     }
     const RunGuard& run_guard() const {
         return guard_;
-    }
-    const Damping& damping() const {
-        return damping_;
     }
 
     /// Density scaling of a running model: body b's mass and moment of inertia times factor[b]

@@ -11,7 +11,7 @@
 //              against every body's critical step and every law's own step limit;
 //   domain     every body within the bounds: periodic directions (their box widened by its own
 //              size: bodies are wrapped only at rebuilds), open directions whose Domain bounds are
-//              set, and the bounding box of walls that close on themselves;
+//              set, and the bounding box of walls that close on themselves around most bodies;
 //   energy     where every law in use keeps its energy (keeps_energy_books): the kinetic and
 //              stored energy against what came in since the books were opened,
 //                E - E0 <= W_walls + W_gravity + W_kinematic - R (+ what laws book as put in),
@@ -53,10 +53,10 @@ struct RunGuardSettings {
     std::size_t interval = 64;
     /// The energy check trips when kinetic + stored energy exceeds what came in by more than
     /// this fraction of the energy turnover (see the header); infinity: no energy check.
-    /// Leapfrog's energy at whole steps oscillates about the one it conserves by up to
-    /// (omega dt)^2 / 4 of a mode's energy: up to half of it for the fastest mode at the
-    /// engine's critical step. 1 leaves a factor 2 above that; an instability grows past any
-    /// bound.
+    /// Leapfrog's energy at whole steps swings above the one it conserves by up to
+    /// (omega dt)^2 / 4 of a mode's energy: at the engine's critical step a quarter for discs
+    /// (their rotation sets it), up to half where translation alone does. 1 leaves a factor 2
+    /// above that; an instability grows past any bound.
     double energy_tolerance = 1.0;
     /// A body has left the domain when its centroid lies beyond the bounds by more than its own
     /// extent (its pebbles' farthest point from the centroid) plus this margin [m]; infinity: no
