@@ -520,3 +520,25 @@ TEST_CASE("bad input names the field and the value") {
                          doctest::Contains("start_time [s] = -1 is before the first sample"),
                          input_error);
 }
+
+TEST_CASE("a record without response at the loading frequency is a failure, not |E*| = inf") {
+    // A platen that does not move: a cycling stress and a strain that only creeps. Its modulus
+    // would be inf and its phase 0 (atan2 of nothing), which read as a stiff elastic sample.
+    const double f = 5.0;
+    const auto stress = [&](double t) { return 1e5 * (1.0 - std::cos(2.0 * pi * f * t)); };
+    const Record creep = sample(f, 100, 4, 0.0, 0.0, stress, [](double t) { return 1e-6 * t; });
+    std::string what;
+    try {
+        analyse(creep, {.frequency = f, .skip = 1});
+    } catch (const result_error& e) {
+        what = e.what();
+    }
+    CAPTURE(what);
+    CHECK(what.find("dynamic: the strain has amplitude") != std::string::npos);
+    CHECK(what.find("no modulus or phase angle to report") != std::string::npos);
+    // Nor a stress that does not cycle.
+    const Record flat = sample(
+        f, 100, 4, 0.0, 0.0, [](double) { return 1e5; },
+        [&](double t) { return 1e-4 * std::sin(2.0 * pi * f * t); });
+    CHECK_THROWS_AS(analyse(flat, {.frequency = f, .skip = 1}), result_error);
+}

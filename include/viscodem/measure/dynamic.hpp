@@ -638,14 +638,20 @@ inline Summary analyse(std::span<const double> time, std::span<const double> str
         internal::fit_distortion(time, stress, strain, o.frequency, o.start_time, w);
     // Without a response at the loading frequency there is no |E*| and no phase: a failure, not
     // a modulus of inf or a phase of 0.
-    const auto responds = [&](const char* signal, const SinusoidFit& fit) {
-        if (!(fit.amplitude() > 0.0) || !std::isfinite(fit.amplitude()))
+    // A fundamental at round-off level of the signal itself is none either (a strain that only
+    // creeps fits one of 1e-20 of its range: |E*| 1e25 Pa).
+    const auto responds = [&](const char* signal, const SinusoidFit& fit,
+                              std::span<const double> y) {
+        double size = 0.0;
+        for (std::size_t i = w.begin; i < w.end; ++i) size = std::fmax(size, std::fabs(y[i]));
+        if (!(fit.amplitude() > 1e-9 * size) || !std::isfinite(fit.amplitude()))
             throw result_error(detail::concat(
                 "dynamic: the ", signal, " has amplitude ", fit.amplitude(), " at ", o.frequency,
-                " Hz over the measured cycles: no modulus or phase angle to report"));
+                " Hz over the measured cycles (its largest value there ", size,
+                "): no response at the loading frequency, no modulus or phase angle to report"));
     };
-    responds("stress", s.lsq.stress);
-    responds("strain", s.lsq.strain);
+    responds("stress", s.lsq.stress, stress);
+    responds("strain", s.lsq.strain, strain);
     require_finite_result("dynamic: |E*| of the fit [Pa]", s.lsq.modulus);
     require_finite_result("dynamic: phase angle of the fit [deg]", s.lsq.phase_deg);
     return s;
