@@ -275,7 +275,11 @@ inline Study read_study(Config& cfg, const std::filesystem::path& base) {
     if (sample.has("checkpoint"))
         throw input_error(detail::concat(cfg.where(), ": ", sample.path("checkpoint"),
                                          " belongs at the top level: give [checkpoint]"));
+    if (sample.has("run_guard"))
+        throw input_error(detail::concat(cfg.where(), ": ", sample.path("run_guard"),
+                                         " belongs at the top level: give [run_guard]"));
     s.checkpoint = oilsand::read_checkpoint_options(cfg);
+    c.guard = oilsand::read_run_guard(cfg); // the consolidations' too (below)
     s.sweep = cfg.has("samples");
     if (s.sweep) {
         s.samples = internal::read_sweep_samples(cfg, sample.as_toml(), base);
@@ -284,6 +288,7 @@ inline Study read_study(Config& cfg, const std::filesystem::path& base) {
         s.samples.push_back({"", oilsand::read_run_config(sample, base),
                              internal::fnv1a_hex(sample.canonical_text())});
     }
+    for (auto& each : s.samples) each.run.consolidation.guard = c.guard;
     s.sample = s.samples.front().run;
     cfg.finish();
     return s;

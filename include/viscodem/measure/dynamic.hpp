@@ -418,7 +418,11 @@ inline std::pair<Distortion, Distortion> fit_distortion(std::span<const double> 
     const Eigen::MatrixXd x = Eigen::ColPivHouseholderQR<Eigen::MatrixXd>(a).solve(rhs);
     const auto of = [&](Eigen::Index c) {
         const double first = std::hypot(x(2, c), x(3, c));
-        if (!(first > 0.0)) return Distortion{};
+        // Harmonics of a signal without a fundamental are no fraction of it: undefined, not 0
+        // (0 would read as a clean sinusoid).
+        if (!(first > 0.0))
+            return Distortion{std::numeric_limits<double>::quiet_NaN(),
+                              std::numeric_limits<double>::quiet_NaN()};
         return Distortion{std::hypot(x(4, c), x(5, c)) / first,
                           std::hypot(x(6, c), x(7, c)) / first};
     };
@@ -632,6 +636,24 @@ inline Summary analyse(std::span<const double> time, std::span<const double> str
     s.lsq = internal::fit_window(time, stress, strain, o.frequency, o.start_time, w);
     std::tie(s.stress_distortion, s.strain_distortion) =
         internal::fit_distortion(time, stress, strain, o.frequency, o.start_time, w);
+    // Without a response at the loading frequency there is no |E*| and no phase: a failure, not
+    // a modulus of inf or a phase of 0.
+    // A fundamental at round-off level of the signal itself is none either (a strain that only
+    // creeps fits one of 1e-20 of its range: |E*| 1e25 Pa).
+    const auto responds = [&](const char* signal, const SinusoidFit& fit,
+                              std::span<const double> y) {
+        double size = 0.0;
+        for (std::size_t i = w.begin; i < w.end; ++i) size = std::fmax(size, std::fabs(y[i]));
+        if (!(fit.amplitude() > 1e-9 * size) || !std::isfinite(fit.amplitude()))
+            throw result_error(detail::concat(
+                "dynamic: the ", signal, " has amplitude ", fit.amplitude(), " at ", o.frequency,
+                " Hz over the measured cycles (its largest value there ", size,
+                "): no response at the loading frequency, no modulus or phase angle to report"));
+    };
+    responds("stress", s.lsq.stress, stress);
+    responds("strain", s.lsq.strain, strain);
+    require_finite_result("dynamic: |E*| of the fit [Pa]", s.lsq.modulus);
+    require_finite_result("dynamic: phase angle of the fit [deg]", s.lsq.phase_deg);
     return s;
 }
 
