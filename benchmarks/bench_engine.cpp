@@ -71,9 +71,9 @@ void full_step(benchmark::State& st) {
         2.0 * double(sim.active_contacts()) / double(st.range(0));
 }
 
-// The run guard's cost (core/run_guard.hpp): full steps with its checks every `interval` steps
-// (arg 2; 0: none, 64: the default, 1: every step). The energy books are open here (Linear keeps
-// its energy), so each check also evaluates the stored energy.
+// The run guard's cost (simulation/run_guard.hpp): full steps with its checks every `interval`
+// steps (arg 2; 0: none, 64: the default, 1: every step). The energy books are open here (Linear
+// keeps its energy), so each check also evaluates the stored energy.
 void full_step_guard(benchmark::State& st) {
     PeerSim sim =
         make_sim(static_cast<std::size_t>(st.range(0)), 1, static_cast<std::size_t>(st.range(1)));

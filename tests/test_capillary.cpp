@@ -12,6 +12,7 @@
 #include "viscodem/contact/linear.hpp"
 #include "viscodem/contact/sum.hpp"
 #include "viscodem/simulation.hpp"
+#include "viscodem/simulation/capillary_bridges.hpp"
 
 using namespace viscodem;
 using namespace viscodem::capillary;
@@ -29,7 +30,8 @@ double rel(double a, double b) {
     return std::fabs(a - b) / std::fabs(b);
 }
 
-// ---- references, straight from the papers' formulas (docs/contact-laws.md, "Capillary") --------------------
+// ---- references, straight from the papers' formulas (docs/contact-laws.md, "Capillary")
+// --------------------
 double ref_willett(double s) {
     const double sp = (s / 2.0) * std::pow(R / V, 0.5);
     return 2.0 * pi * R * gam * std::cos(th) / (1.0 + 2.1 * sp + 10.0 * std::pow(sp, 2.0));

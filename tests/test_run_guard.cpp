@@ -1,4 +1,4 @@
-// The run guard (core/run_guard.hpp): each check trips on a run that went wrong and names the
+// The run guard (simulation/run_guard.hpp): each check trips on a run that went wrong and names the
 // step, the body or contact and the quantity; legitimate runs never trip it.
 #include <doctest/doctest.h>
 

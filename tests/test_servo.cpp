@@ -16,6 +16,7 @@
 #include "viscodem/boundary/servo.hpp"
 #include "viscodem/contact/burgers.hpp"
 #include "viscodem/contact/linear.hpp"
+#include "viscodem/io/box_history.hpp"
 #include "viscodem/io/csv.hpp"
 #include "viscodem/io/sample_file.hpp"
 #include "viscodem/measure/stress.hpp"

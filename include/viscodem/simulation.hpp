@@ -31,12 +31,13 @@
 #include "viscodem/boundary/prescribed.hpp"
 #include "viscodem/contact/by_phase.hpp"
 #include "viscodem/contact/concepts.hpp"
+#include "viscodem/contact/contact_view.hpp"
 #include "viscodem/core/assembly.hpp"
 #include "viscodem/core/error.hpp"
-#include "viscodem/core/run_guard.hpp"
 #include "viscodem/detect/broad_phase.hpp"
 #include "viscodem/integrate/damping.hpp"
 #include "viscodem/integrate/leapfrog.hpp"
+#include "viscodem/simulation/run_guard.hpp"
 #include "viscodem/simulation_policies.hpp"
 
 /// GCC only (clang ignores it with a warning): keep the loops of a function scalar.
@@ -70,7 +71,7 @@ struct Settings {
     /// with -march=native, 8-14 % slower on the x86-64 baseline, 11-38 % with AVX2), hence the
     /// default.
     bool lane_loop = lane_loop_pays;
-    /// The checks that stop a run that went wrong (core/run_guard.hpp): non-finite values, dt
+    /// The checks that stop a run that went wrong (simulation/run_guard.hpp): non-finite values, dt
     /// above critical after masses or parameters changed, bodies leaving the domain, energy
     /// growing without input; every guard.interval steps.
     RunGuardSettings guard{};
@@ -112,22 +113,6 @@ struct ContactList {
     std::size_t offset = 0;  ///< first slot of this rule in the engine's pair force array
     std::size_t active = 0;  ///< contacts within reach at the last evaluation (pairs + walls)
     double dissipated = 0.0; ///< energy dissipated by this rule since construction [J]
-};
-
-/// What for_each_contact shows of one active contact.
-struct ContactView {
-    std::size_t rule = 0;
-    std::uint32_t i = 0; ///< pebble
-    std::uint32_t j = 0; ///< other pebble, or the wall index when is_wall
-    bool is_wall = false;
-    Vec2 point{};         ///< contact point [m]
-    Vec2 normal{};        ///< unit normal from i to j (or the wall)
-    Vec2 branch{};        ///< centre of i to centre of j (or to the contact point) [m]
-    double overlap = 0.0; ///< [m], negative across a gap
-    Vec2 force_on_i{};    ///< [N]
-    /// Centroid of i's body to centroid of j's body (or to the contact point) [m]: the branch of
-    /// the Love-Weber stress, which for clumps must span the bodies, not the pebbles.
-    Vec2 body_branch{};
 };
 
 namespace detail {

@@ -42,9 +42,9 @@
 
 #include "viscodem/boundary/prescribed.hpp"
 #include "viscodem/boundary/servo.hpp"
+#include "viscodem/core/box.hpp"
 #include "viscodem/core/error.hpp"
 #include "viscodem/core/wall.hpp"
-#include "viscodem/measure/stress.hpp"
 
 namespace viscodem {
 

@@ -25,9 +25,9 @@
 #include <vector>
 
 #include "viscodem/boundary/prescribed.hpp"
+#include "viscodem/core/box.hpp"
 #include "viscodem/core/error.hpp"
 #include "viscodem/core/wall.hpp"
-#include "viscodem/measure/stress.hpp"
 
 namespace viscodem {
 

@@ -126,7 +126,8 @@ concept HasDampingRatio = ContactLaw<L> && requires(const typename L::Params& p,
 /// Optional: time_step_limit(params) -> the largest time step [s] the law's own update of its
 /// state takes (infinity: none), a limit that holds whatever the masses of the bodies, so also
 /// between two kinematic bodies. The engine refuses a longer step when it is built, at the start
-/// of every run and, through the run guard (core/run_guard.hpp), when parameters change in a run.
+/// of every run and, through the run guard (simulation/run_guard.hpp), when parameters change in a
+/// run.
 template <class L>
 concept HasTimeStepLimit = ContactLaw<L> && requires(const typename L::Params& p) {
     { L::time_step_limit(p) } -> std::convertible_to<double>;

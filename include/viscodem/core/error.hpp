@@ -33,8 +33,8 @@ std::string concat(const T&... parts) {
 }
 } // namespace detail
 
-/// A run stopped by one of the checks of core/run_guard.hpp. what() is one sentence naming the
-/// step, the time, the body or contact, the quantity and its value; the parts are kept for
+/// A run stopped by one of the checks of simulation/run_guard.hpp. what() is one sentence naming
+/// the step, the time, the body or contact, the quantity and its value; the parts are kept for
 /// programs that act on them. An instability_error, so that code catching that catches this.
 class run_stopped_error : public instability_error {
 public:

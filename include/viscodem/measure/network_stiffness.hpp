@@ -27,9 +27,9 @@
 #include <cstdint>
 #include <vector>
 
+#include "viscodem/contact/contact_view.hpp"
 #include "viscodem/core/error.hpp"
 #include "viscodem/core/vec2.hpp"
-#include "viscodem/simulation.hpp"
 
 namespace viscodem {
 

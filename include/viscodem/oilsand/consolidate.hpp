@@ -39,6 +39,7 @@
 #include "viscodem/boundary/servo.hpp"
 #include "viscodem/integrate/damping.hpp"
 #include "viscodem/integrate/leapfrog.hpp"
+#include "viscodem/io/box_history.hpp"
 #include "viscodem/io/checkpoint.hpp"
 #include "viscodem/io/sample_file.hpp"
 #include "viscodem/measure/phase_area.hpp"
@@ -46,6 +47,7 @@
 #include "viscodem/oilsand/model.hpp"
 #include "viscodem/oilsand/sample.hpp"
 #include "viscodem/simulation.hpp"
+#include "viscodem/simulation/capillary_bridges.hpp"
 
 namespace viscodem::oilsand {
 
@@ -113,7 +115,7 @@ struct ConsolidationOptions {
     double blow_up_factor = 20.0;   ///< guard: wall stress above this x target stops
     std::string history_csv;        ///< BoxHistory path; empty: none
     std::size_t history_every = 100;
-    RunGuardSettings guard{}; ///< the engine's run guard (core/run_guard.hpp)
+    RunGuardSettings guard{}; ///< the engine's run guard (simulation/run_guard.hpp)
 
     void validate() const {
         require_positive("consolidation target_stress_Pa", target_stress);

@@ -85,7 +85,7 @@ struct CyclicOptions {
     double mass_scaling = 0.0;
     /// Platen mass [kg]; 0: a tenth of the scaled sample mass (at least 6 dt^2 K_c).
     double platen_mass = 0.0;
-    RunGuardSettings guard{};  ///< the engine's run guard (core/run_guard.hpp)
+    RunGuardSettings guard{};  ///< the engine's run guard (simulation/run_guard.hpp)
     std::string history_csv{}; ///< time_s,stress_Pa,strain (compression positive); empty: none
     std::string vtk_dir{};     ///< VTK snapshots of the last cycle; empty: none
     std::string vtk_prefix = "case";
