@@ -6,6 +6,7 @@
 #include "fuzz_common.hpp"
 #include "viscodem/calibrate/dsr_data.hpp"
 #include "viscodem/io/csv.hpp"
+#include "viscodem/io/dsr_csv.hpp"
 
 using namespace viscodem;
 using fuzz::check_finite;

@@ -4,6 +4,7 @@
 #include <cstdint>
 
 #include "fuzz_common.hpp"
+#include "viscodem/io/sieve_csv.hpp"
 #include "viscodem/sample/psd.hpp"
 
 using namespace viscodem;

@@ -19,6 +19,7 @@
 #include "viscodem/calibrate/dsr_data.hpp"
 #include "viscodem/calibrate/micro_macro.hpp"
 #include "viscodem/calibrate/tts.hpp"
+#include "viscodem/io/dsr_csv.hpp"
 
 using namespace viscodem;
 using namespace viscodem::calibrate;

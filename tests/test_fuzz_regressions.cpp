@@ -16,6 +16,7 @@
 #include "viscodem/io/config.hpp"
 #include "viscodem/io/json.hpp"
 #include "viscodem/io/sample_file.hpp"
+#include "viscodem/io/sieve_csv.hpp"
 #include "viscodem/sample/image.hpp"
 #include "viscodem/sample/psd.hpp"
 

@@ -24,6 +24,7 @@
 #include "viscodem/calibrate/tts.hpp"
 #include "viscodem/io/config.hpp"
 #include "viscodem/io/csv.hpp"
+#include "viscodem/io/dsr_csv.hpp"
 
 using namespace viscodem;
 using namespace viscodem::calibrate;

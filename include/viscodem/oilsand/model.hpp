@@ -42,6 +42,7 @@
 #include "viscodem/contact/sum.hpp"
 #include "viscodem/core/error.hpp"
 #include "viscodem/core/phase.hpp"
+#include "viscodem/io/dsr_csv.hpp"
 
 namespace viscodem::oilsand {
 

@@ -10,6 +10,7 @@
 
 #include "viscodem/io/checkpoint.hpp"
 #include "viscodem/io/config.hpp"
+#include "viscodem/io/sieve_csv.hpp"
 #include "viscodem/oilsand/consolidate.hpp"
 #include "viscodem/oilsand/model.hpp"
 #include "viscodem/oilsand/sample.hpp"
@@ -40,7 +41,7 @@ inline CheckpointOptions read_checkpoint_options(Config& cfg) {
     return c;
 }
 
-/// [run_guard]: the checks that stop a run that went wrong (core/run_guard.hpp,
+/// [run_guard]: the checks that stop a run that went wrong (simulation/run_guard.hpp,
 /// docs/reliability.md): interval (steps between checks, 0: none), energy_tolerance (of the
 /// energy turnover), escape_margin_m.
 inline RunGuardSettings read_run_guard(Config& cfg) {

@@ -2,6 +2,7 @@
 // Particle size distributions: a sieve curve (percent passing by mass), the fines cut, and grain
 // sizes generated to match the curve by mass. In 2D, mass is area x thickness, so "by mass" is
 // "by area": a grain of sieve size d weighs rho t kappa d^2 (kappa = pi/4 for a disc).
+// io/sieve_csv.hpp reads a sieve curve from CSV.
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -11,7 +12,6 @@
 #include <vector>
 
 #include "viscodem/core/error.hpp"
-#include "viscodem/io/csv.hpp"
 
 namespace viscodem {
 
@@ -72,23 +72,6 @@ struct SieveCurve {
         return opening.back();
     }
 };
-
-/// Reads `sieve_opening_mm,percent_passing` (any row order; '#' comments allowed).
-inline SieveCurve read_sieve_csv(const std::string& path) {
-    const CsvTable t = CsvTable::read(path);
-    const auto d = t.values("sieve_opening_mm");
-    const auto p = t.values("percent_passing");
-    std::vector<std::size_t> order(d.size());
-    for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
-    std::sort(order.begin(), order.end(), [&](auto a, auto b) { return d[a] < d[b]; });
-    SieveCurve c;
-    for (auto k : order) {
-        c.opening.push_back(d[k] * 1e-3);
-        c.passing.push_back(p[k]);
-    }
-    c.validate(path);
-    return c;
-}
 
 /// The curve of what is left once grains below `cut` [m] are removed (fines, 0.075 mm by
 /// default, are not modelled): passing rescaled so the cut passes 0 % and the top 100 %.

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "viscodem/io/config.hpp"
+#include "viscodem/io/sieve_csv.hpp"
 #include "viscodem/sample/psd.hpp"
 #include "viscodem/scene/spec.hpp"
 
