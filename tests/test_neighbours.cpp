@@ -1,15 +1,20 @@
 // The cell grid with Verlet skin finds exactly the contacts a brute-force search finds, in open
-// and periodic boxes, while the discs move and the lists are rebuilt.
+// and periodic boxes, while the discs move and the lists are rebuilt; its point queries find every
+// point within reach, in their documented order, as the set grows.
 #include <doctest/doctest.h>
 
 #include "approx.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <random>
 #include <set>
+#include <tuple>
 #include <utility>
+#include <vector>
 
 #include "viscodem/contact/linear.hpp"
+#include "viscodem/detect/broad_phase.hpp"
 #include "viscodem/simulation.hpp"
 
 using namespace viscodem;
@@ -85,4 +90,75 @@ TEST_CASE("pebble-wall search includes the segment end points") {
     const Vec2 f = sim.assembly().body_force[0];
     CHECK(f.x == rel_approx(f.y).epsilon(1e-3));
     CHECK(f.x > 0.0);
+}
+
+TEST_CASE("cell grid point queries: every point within reach, cells row by row, ids in order") {
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> u(-3.0, 5.0);
+    std::vector<Vec2> points(500);
+    for (Vec2& p : points) p = {u(rng), 0.5 * u(rng)};
+    const double cell = 0.7;
+    // Brute force: the ids within reach of c, and the cell (floor(x / cell), floor(y / cell))
+    // order the grid promises: rows from the bottom, left to right, ids ascending in a cell.
+    const auto expected_order = [&](std::vector<std::uint32_t> ids) {
+        const auto key = [&](std::uint32_t k) {
+            return std::tuple{std::floor(points[k].y / cell), std::floor(points[k].x / cell), k};
+        };
+        std::sort(ids.begin(), ids.end(), [&](auto a, auto b) { return key(a) < key(b); });
+        return ids;
+    };
+    const auto check = [&](const CellGrid& g, const std::vector<bool>& in, bool ordered = true) {
+        for (int q = 0; q < 50; ++q) {
+            const Vec2 c{u(rng), 0.5 * u(rng)};
+            const double reach = 0.05 + 0.02 * q;
+            std::vector<std::uint32_t> seen;
+            g.for_each_near(c, reach, [&](std::uint32_t id) { seen.push_back(id); });
+            for (std::uint32_t k = 0; k < points.size(); ++k)
+                if (in[k] && norm(points[k] - c) <= reach)
+                    CHECK(std::count(seen.begin(), seen.end(), k) == 1);
+            for (std::uint32_t id : seen) REQUIRE(in[id]);
+            if (ordered) CHECK(seen == expected_order(seen));
+        }
+    };
+    SUBCASE("build: a whole set, or the points kept") {
+        CellGrid g;
+        g.build(points, cell);
+        check(g, std::vector<bool>(points.size(), true));
+        std::vector<bool> odd(points.size());
+        for (std::size_t k = 0; k < odd.size(); ++k) odd[k] = k % 2 == 1;
+        g.build(points, cell, [](std::uint32_t k) { return k % 2 == 1; });
+        check(g, odd);
+    }
+    SUBCASE("cover and insert: a set that grows between queries") {
+        CellGrid g;
+        g.cover({-3.0, -1.5}, {5.0, 2.5}, cell);
+        std::vector<bool> in(points.size(), false);
+        for (std::uint32_t k = 0; k < points.size(); ++k) {
+            g.insert(points[k], k);
+            in[k] = true;
+            if (k % 100 == 99) check(g, in);
+        }
+    }
+    SUBCASE("points inserted outside the cover sit in its border cells and are still found") {
+        CellGrid g;
+        g.cover({-1.0, -0.5}, {2.0, 1.0}, cell);
+        for (std::uint32_t k = 0; k < points.size(); ++k) g.insert(points[k], k);
+        check(g, std::vector<bool>(points.size(), true), false);
+    }
+    SUBCASE("a set too sparse for its cells gets larger cells, and still every point") {
+        const std::vector<Vec2> far{{0.0, 0.0}, {1e6, 1e6}, {1e-3, 0.0}};
+        CellGrid g;
+        g.build(far, 1e-3);
+        std::vector<std::uint32_t> seen;
+        g.for_each_near({0.0, 0.0}, 2e-3, [&](std::uint32_t id) { seen.push_back(id); });
+        CHECK(std::count(seen.begin(), seen.end(), 0u) == 1);
+        CHECK(std::count(seen.begin(), seen.end(), 2u) == 1);
+    }
+    SUBCASE("queries before the grid is made, and cells that are not > 0, are refused") {
+        CellGrid g;
+        CHECK_THROWS_AS(g.for_each_near({0.0, 0.0}, 1.0, [](std::uint32_t) {}), input_error);
+        CHECK_THROWS_AS(g.insert({0.0, 0.0}, 0), input_error);
+        CHECK_THROWS_AS(g.build(points, 0.0), input_error);
+        CHECK_THROWS_AS(g.cover({0.0, 0.0}, {1.0, 1.0}, -1.0), input_error);
+    }
 }

@@ -1,9 +1,19 @@
 #pragma once
-// Broad phase: a cell grid finds every pebble pair closer than r_i + r_j + margin, where margin
-// covers the largest reach of any law plus the Verlet skin. Pairs come out sorted by (i, j), i < j,
-// which is the order the per-law contact lists keep (their history merge relies on it).
+// The one spatial hash of the library: a grid of cells, each listing the points in it.
+//
+// Broad phase: CellGrid::find_pairs finds every pebble pair closer than r_i + r_j + margin, where
+// margin covers the largest reach of any law plus the Verlet skin. Pairs come out sorted by (i, j),
+// i < j, which is the order the per-law contact lists keep (their history merge relies on it).
+//
+// Points near a point: build (a whole set at once) or cover and insert (a set that grows between
+// queries, e.g. discs a sampler places one by one), then for_each_near. Cell (kx, ky) covers
+// [kx c, (kx + 1) c) x [ky c, (ky + 1) c) for the cell side c, so which points share a cell does
+// not depend on the set's extent; for_each_near visits the cells row by row from the bottom, left
+// to right, and a cell's points in the order they went in. Loops whose outcome depends on the order
+// in which they meet neighbours (shrinking overlapping pebbles pair by pair) are reproducible.
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -73,18 +83,8 @@ public:
             return ix + nx_ * iy;
         };
 
-        // Counting sort of pebbles into cells.
-        cell_start_.assign(static_cast<std::size_t>(nx_ * ny_ + 1), 0);
-        cell_of_.resize(n);
-        for (std::size_t p = 0; p < n; ++p) {
-            cell_of_[p] = static_cast<std::uint32_t>(cell_of(pos[p]));
-            ++cell_start_[cell_of_[p] + 1];
-        }
-        for (std::size_t c = 1; c < cell_start_.size(); ++c) cell_start_[c] += cell_start_[c - 1];
-        sorted_.resize(n);
-        fill_ = cell_start_;
-        for (std::size_t p = 0; p < n; ++p)
-            sorted_[fill_[cell_of_[p]]++] = static_cast<std::uint32_t>(p);
+        points_ = false; // cells of the pair search, not of the point queries
+        sort_into_cells(n, [&](std::size_t p) { return cell_of(pos[p]); });
 
         const auto neighbours = [](long c, long count, bool periodic, long* cells) {
             int k = 0;
@@ -124,7 +124,123 @@ public:
         }
     }
 
+    /// Empties the grid and spans it over [lower, upper] with square cells of side `cell` [m]
+    /// (larger where that would make more than 2^22 cells), for insert. Points inserted outside
+    /// go to the border cells: queries stay right, only slower.
+    void cover(Vec2 lower, Vec2 upper, double cell) {
+        require_positive("cell grid cell side [m]", cell);
+        require(upper.x >= lower.x && upper.y >= lower.y,
+                "cell grid: the upper corner must not be below the lower one");
+        span_cells(lower, upper, cell, std::size_t(1) << 22);
+        cell_start_.assign(std::size_t(nx_ * ny_ + 1), 0);
+        sorted_.clear();
+    }
+
+    /// Sorts points[k] (id k) into cells of side `cell` [m] spanning the points, for every k with
+    /// keep(k); the rest are left out. Cells are made larger where the points are so sparse that
+    /// there would be more than 4 cells per point.
+    template <class Keep>
+    void build(std::span<const Vec2> points, double cell, Keep&& keep) {
+        require_positive("cell grid cell side [m]", cell);
+        Vec2 lo{0.0, 0.0}, hi{0.0, 0.0};
+        std::size_t kept = 0;
+        for (std::size_t k = 0; k < points.size(); ++k) {
+            if (!keep(std::uint32_t(k))) continue;
+            const Vec2 p = points[k];
+            require(std::isfinite(p.x) && std::isfinite(p.y),
+                    detail::concat("cell grid: point ", k, " is not finite"));
+            lo = kept ? Vec2{std::min(lo.x, p.x), std::min(lo.y, p.y)} : p;
+            hi = kept ? Vec2{std::max(hi.x, p.x), std::max(hi.y, p.y)} : p;
+            ++kept;
+        }
+        span_cells(lo, hi, cell, 4 * kept + 64);
+        points_ = true;
+        sort_into_cells(points.size(), [&](std::size_t k) {
+            return keep(std::uint32_t(k)) ? long(point_cell(points[k])) : -1L;
+        });
+    }
+    void build(std::span<const Vec2> points, double cell) {
+        build(points, cell, [](std::uint32_t) { return true; });
+    }
+
+    /// Adds point p as `id` to a grid made by cover or build. O(points + cells): for sets that
+    /// grow between queries, not for filling a large grid (build sorts a whole set at once).
+    void insert(Vec2 p, std::uint32_t id) {
+        require(points_, "CellGrid::insert: make the grid with cover or build first");
+        require(std::isfinite(p.x) && std::isfinite(p.y),
+                detail::concat("cell grid: point ", id, " is not finite"));
+        const std::size_t c = point_cell(p);
+        sorted_.insert(sorted_.begin() + std::ptrdiff_t(cell_start_[c + 1]), id);
+        for (std::size_t k = c + 1; k < cell_start_.size(); ++k) ++cell_start_[k];
+    }
+
+    /// Calls f(id) for every point in the cells within `reach` of c: every point closer than
+    /// reach, and some beyond. Order: see the header comment.
+    template <class F>
+    void for_each_near(Vec2 c, double reach, F&& f) const {
+        require(points_, "CellGrid::for_each_near: make the grid with cover or build first");
+        // A point far outside the grid (or not finite) reads the border cells.
+        const auto index = [&](double v, long k0, long n) {
+            return std::clamp(floor_index(v), k0, k0 + n - 1) - k0;
+        };
+        const long x0 = index((c.x - reach) / cell_, kx0_, nx_),
+                   x1 = index((c.x + reach) / cell_, kx0_, nx_);
+        const long y0 = index((c.y - reach) / cell_, ky0_, ny_),
+                   y1 = index((c.y + reach) / cell_, ky0_, ny_);
+        for (long y = y0; y <= y1; ++y)
+            for (long x = x0; x <= x1; ++x) {
+                const std::size_t cell = std::size_t(x + nx_ * y);
+                for (auto s = cell_start_[cell]; s < cell_start_[cell + 1]; ++s) f(sorted_[s]);
+            }
+    }
+
 private:
+    /// Counting sort of items 0..n-1 into the cells cell_of(k) (< 0: left out), stable.
+    template <class CellOf>
+    void sort_into_cells(std::size_t n, CellOf&& cell_of) {
+        cell_start_.assign(static_cast<std::size_t>(nx_ * ny_ + 1), 0);
+        cell_of_.resize(n);
+        std::size_t kept = 0;
+        for (std::size_t p = 0; p < n; ++p) {
+            const long c = cell_of(p);
+            cell_of_[p] = static_cast<std::uint32_t>(c);
+            if (c < 0) continue;
+            ++cell_start_[std::size_t(c) + 1];
+            ++kept;
+        }
+        for (std::size_t c = 1; c < cell_start_.size(); ++c) cell_start_[c] += cell_start_[c - 1];
+        sorted_.resize(kept);
+        fill_ = cell_start_;
+        for (std::size_t p = 0; p < n; ++p)
+            if (cell_of_[p] != std::uint32_t(-1))
+                sorted_[fill_[cell_of_[p]]++] = static_cast<std::uint32_t>(p);
+    }
+
+    /// Square cells of side >= cell over [lo, hi], aligned to multiples of the side, at most
+    /// max_cells of them (the side doubles until they fit).
+    void span_cells(Vec2 lo, Vec2 hi, double cell, std::size_t max_cells) {
+        for (;;) {
+            kx0_ = floor_index(lo.x / cell);
+            ky0_ = floor_index(lo.y / cell);
+            nx_ = floor_index(hi.x / cell) - kx0_ + 1;
+            ny_ = floor_index(hi.y / cell) - ky0_ + 1;
+            if (double(nx_) * double(ny_) <= double(max_cells)) break;
+            cell *= 2.0;
+        }
+        cell_ = cell;
+        points_ = true;
+    }
+    std::size_t point_cell(Vec2 p) const {
+        const long kx = std::clamp(floor_index(p.x / cell_), kx0_, kx0_ + nx_ - 1);
+        const long ky = std::clamp(floor_index(p.y / cell_), ky0_, ky0_ + ny_ - 1);
+        return std::size_t((kx - kx0_) + nx_ * (ky - ky0_));
+    }
+    /// floor(v) as a cell index, held within +-1e18 so that the conversion is defined for any v
+    /// (NaN reads as +1e18: the last cell).
+    static long floor_index(double v) {
+        return long(std::fmax(-1e18, std::fmin(1e18, std::floor(v))));
+    }
+
     static void check_box(const char* axis, double extent, double h) {
         if (extent < 2.0 * h)
             throw input_error(detail::concat(
@@ -135,6 +251,10 @@ private:
 
     long nx_ = 1, ny_ = 1;
     std::vector<std::uint32_t> cell_start_, fill_, cell_of_, sorted_;
+    // Point queries (cover, build): the side of the square cells and the index of the first.
+    double cell_ = 1.0;
+    long kx0_ = 0, ky0_ = 0;
+    bool points_ = false; ///< the cells are those of cover or build, not of find_pairs
 };
 
 struct PebbleWallPair {

@@ -37,6 +37,7 @@
 
 #include "viscodem/boundary/platen.hpp"
 #include "viscodem/boundary/servo.hpp"
+#include "viscodem/detect/broad_phase.hpp"
 #include "viscodem/integrate/damping.hpp"
 #include "viscodem/integrate/leapfrog.hpp"
 #include "viscodem/io/box_history.hpp"
@@ -199,13 +200,16 @@ inline std::pair<std::size_t, double> clean_overlaps(OilSandSample& s) {
     Assembly& a = s.assembly;
     double r_max = 0.0;
     for (double r : a.pebble_radius) r_max = std::max(r_max, r);
-    viscodem::detail::DiscGrid grid{2.0 * r_max, {}};
-    for (std::uint32_t p = 0; p < a.pebble_count(); ++p)
-        if (material(a.pebble_phase[p]) == phase::quartz) grid.insert(a.pebble_position[p], p);
+    const auto quartz = [&](std::uint32_t p) {
+        return material(a.pebble_phase[p]) == phase::quartz;
+    };
+    // The shrinking depends on the order pairs are met in: the grid's order is fixed.
+    CellGrid grid;
+    if (r_max > 0.0) grid.build(a.pebble_position, 2.0 * r_max, quartz);
     std::vector<double> r0 = a.pebble_radius;
-    for (std::uint32_t p = 0; p < a.pebble_count(); ++p) {
-        if (material(a.pebble_phase[p]) != phase::quartz) continue;
-        grid.near(a.pebble_position[p], 2.0 * r_max, [&](std::uint32_t o) {
+    for (std::uint32_t p = 0; p < a.pebble_count() && r_max > 0.0; ++p) {
+        if (!quartz(p)) continue;
+        grid.for_each_near(a.pebble_position[p], 2.0 * r_max, [&](std::uint32_t o) {
             if (o <= p || a.pebble_body[o] == a.pebble_body[p]) return;
             const double d = norm(a.pebble_position[o] - a.pebble_position[p]);
             double& rp = a.pebble_radius[p];
