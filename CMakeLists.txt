@@ -31,10 +31,12 @@ target_link_libraries(viscodem INTERFACE Eigen3::Eigen Boost::headers ZLIB::ZLIB
 if(OpenMP_CXX_FOUND)
   target_link_libraries(viscodem INTERFACE OpenMP::OpenMP_CXX)
 endif()
-# Component io: the headers that read configs and images (io/config.hpp and what includes it:
-# oilsand/run_config.hpp; io/png.hpp, sample/image.hpp, oilsand/sample.hpp) need toml++ and stb.
-# find_package(viscodem COMPONENTS io) finds them and gives viscodem::io.
+# Component io: the headers that read configs, images and JSON metadata (io/config.hpp and what
+# includes it: oilsand/run_config.hpp; io/png.hpp, io/json.hpp, io/micrograph.hpp,
+# oilsand/sample.hpp) need toml++, stb and nlohmann-json. find_package(viscodem COMPONENTS io)
+# finds them and gives viscodem::io.
 find_package(tomlplusplus QUIET)
+find_package(nlohmann_json 3 QUIET)
 find_path(VISCODEM_STB_INCLUDE_DIR stb/stb_image.h)
 add_library(viscodem_io INTERFACE)
 add_library(viscodem::io ALIAS viscodem_io)
@@ -42,6 +44,9 @@ set_target_properties(viscodem_io PROPERTIES EXPORT_NAME io)
 target_link_libraries(viscodem_io INTERFACE viscodem)
 if(TARGET tomlplusplus::tomlplusplus)
   target_link_libraries(viscodem_io INTERFACE tomlplusplus::tomlplusplus)
+endif()
+if(TARGET nlohmann_json::nlohmann_json)
+  target_link_libraries(viscodem_io INTERFACE nlohmann_json::nlohmann_json)
 endif()
 if(VISCODEM_STB_INCLUDE_DIR)
   target_include_directories(viscodem_io SYSTEM INTERFACE $<BUILD_INTERFACE:${VISCODEM_STB_INCLUDE_DIR}>)

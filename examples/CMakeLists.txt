@@ -1,6 +1,6 @@
 find_package(tomlplusplus QUIET)
 find_package(CLI11 QUIET)
-# The examples write JSON sidecars; the library headers do not need it.
+# The examples write JSON sidecars; io/json.hpp reads the micrograph metadata with it.
 find_package(nlohmann_json 3 REQUIRED)
 
 # One program per folder: examples/<name>/main.cpp -> executable <name>.

@@ -13,6 +13,7 @@
 
 #include "fuzz_assembly_check.hpp"
 #include "fuzz_common.hpp"
+#include "viscodem/io/micrograph.hpp"
 #include "viscodem/sample/image.hpp"
 
 using namespace viscodem;

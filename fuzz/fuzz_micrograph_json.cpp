@@ -1,10 +1,11 @@
-// The micrograph's JSON (sample/image.hpp, read_micrograph_json) and the JSON reader under it
-// (io/json.hpp): every value of any document is visited with each accessor.
+// The micrograph's JSON (io/micrograph.hpp, read_micrograph_json) and the JSON reader under it
+// (io/json.hpp, nlohmann-json): every value of any document is visited with each accessor.
 #include <cstddef>
 #include <cstdint>
 #include <string>
 
 #include "fuzz_common.hpp"
+#include "viscodem/io/micrograph.hpp"
 #include "viscodem/sample/image.hpp"
 
 using namespace viscodem;

@@ -10,11 +10,13 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <limits>
 #include <string>
 #include <vector>
 
 #include "viscodem/io/config.hpp"
 #include "viscodem/io/json.hpp"
+#include "viscodem/io/micrograph.hpp"
 #include "viscodem/io/sample_file.hpp"
 #include "viscodem/io/sieve_csv.hpp"
 #include "viscodem/sample/image.hpp"
@@ -59,11 +61,12 @@ TEST_CASE("fuzz regression: TOML keys 40000 levels deep are refused, not a stack
 
 TEST_CASE("fuzz regression: JSON nested 100000 levels deep is refused, not a stack overflow") {
     const std::string path = regression("json_deep_array.json");
-    CHECK_THROWS_WITH_AS(Json::read(path),
-                         Contains((path + ": line 1, column 257: arrays and objects nested deeper "
-                                          "than 256 levels")
-                                      .c_str()),
-                         input_error);
+    // nlohmann-json parses without recursion; the depth limit is io/json.hpp's own (its parse
+    // callback sees the depth, not the position).
+    CHECK_THROWS_WITH_AS(
+        Json::read(path),
+        Contains((path + ": arrays and objects nested deeper than 256 levels").c_str()),
+        input_error);
 }
 
 TEST_CASE("fuzz regression: a sample file's contact count is not trusted for memory") {
@@ -158,8 +161,68 @@ TEST_CASE("JSON \\u escapes take exactly four hexadecimal digits") {
     // Found while writing the JSON harness: "\u12" was read as U+0012 and the closing quote
     // skipped, so the string ran on into the next key.
     CHECK_THROWS_WITH_AS(Json::parse("{\"a\": \"\\u12\", \"b\": 1}", "m.json"),
-                         Contains("m.json: line 1, column 10: \\u escape needs 4 hexadecimal "
-                                  "digits, got '12\",'"),
+                         Contains("m.json: line 1, column 12: syntax error while parsing value - "
+                                  "invalid string: '\\u' must be followed by 4 hex digits"),
                          input_error);
     CHECK(Json::parse("\"\\u00e9\"", "m.json").string() == "\xc3\xa9");
+}
+
+TEST_CASE("JSON errors name the file, the line and column, the key and the wrong type") {
+    const auto error_of = [](auto&& f) {
+        try {
+            f();
+        } catch (const input_error& e) {
+            return std::string(e.what());
+        }
+        return std::string("no error");
+    };
+    // Syntax: nlohmann's line and column, after the file.
+    CHECK(error_of([] {
+              Json::parse("{\"a\": 1,\n \"b\": [1, 2,]}", "m.json");
+          }).starts_with("m.json: line 2, column 13: syntax error"));
+    // A number beyond double: refused, not infinity.
+    CHECK(error_of([] { Json::parse("{\"a\": 1e999}", "m.json"); }) ==
+          "m.json: number overflow parsing '1e999'");
+    // A key twice in one object, at any depth: refused, named with its object.
+    CHECK(error_of([] { Json::parse("{\"a\": 1, \"a\": 2}", "m.json"); }) ==
+          "m.json: duplicate key 'a'");
+    CHECK(error_of([] { Json::parse("{\"p\": {\"q\": [0, {\"x\": 1, \"x\": 2}]}}", "m.json"); }) ==
+          "m.json: p.q[1]: duplicate key 'x'");
+    CHECK_NOTHROW(Json::parse("{\"p\": {\"x\": 1}, \"q\": {\"x\": 1}}", "m.json"));
+    // Lookups: the place of the value, the missing key, the type wanted and the type found.
+    const Json j = Json::parse("{\"n\": 1, \"phases\": {\"quartz\": [1, \"x\"]}}", "m.json");
+    CHECK(error_of([&] { j.at("pixel_size_m"); }) == "m.json: missing key 'pixel_size_m'");
+    CHECK(error_of([&] { j.at("n").string(); }) == "m.json: n must be a string, not a number");
+    CHECK(error_of([&] { j.at("phases").at("quartz")[1].number(); }) ==
+          "m.json: phases.quartz[1] must be a number, not a string");
+    CHECK(error_of([&] { j.at("phases").at("quartz")[2]; }) ==
+          "m.json: phases.quartz: index 2 out of an array of 2");
+    CHECK(j.at("phases").at("quartz")[0].number() == 1.0);
+    CHECK(Json::parse("2.5e-6", "m.json").number() == 2.5e-6);
+}
+
+TEST_CASE("JSON written by write_json escapes every control character and reads back") {
+    // The report writer once escaped only quotes and backslashes: a newline or a tab in a path
+    // made report.json invalid JSON.
+    std::string text = "quote \" backslash \\ newline \n tab \t";
+    for (char c = 1; c < 0x20; ++c) text += c;
+    const std::string path =
+        (std::filesystem::temp_directory_path() / "viscodem_write_json.json").string();
+    nlohmann::ordered_json doc;
+    doc["source"] = text;
+    doc["not_finite"] = std::numeric_limits<double>::quiet_NaN();
+    doc["values"] = {1.5, 2.5};
+    write_json(path, doc);
+    std::ifstream in(path, std::ios::binary);
+    const std::string raw((std::istreambuf_iterator<char>(in)), {});
+    for (char c : raw) CHECK((c == '\n' || static_cast<unsigned char>(c) >= 0x20));
+    const Json back = Json::read(path);
+    CHECK(back.at("source").string() == text);
+    CHECK(back.at("not_finite").kind() == Json::Kind::null);
+    CHECK(back.at("values")[1].number() == 2.5);
+    // Bytes that are not UTF-8 become U+FFFD rather than a refusal to write the report.
+    doc["source"] = std::string("a\xff");
+    write_json(path, doc);
+    CHECK(Json::read(path).at("source").string() == "a\xef\xbf\xbd");
+    std::filesystem::remove(path);
 }

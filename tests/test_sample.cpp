@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "viscodem/contact/linear.hpp"
+#include "viscodem/io/micrograph.hpp"
 #include "viscodem/io/sieve_csv.hpp"
 #include "viscodem/sample/clump.hpp"
 #include "viscodem/sample/grain_shapes.hpp"

@@ -17,6 +17,7 @@
 
 #include "viscodem/io/checkpoint.hpp"
 #include "viscodem/io/config.hpp"
+#include "viscodem/io/micrograph.hpp"
 #include "viscodem/io/sample_file.hpp"
 #include "viscodem/oilsand/consolidate.hpp"
 #include "viscodem/oilsand/report.hpp"

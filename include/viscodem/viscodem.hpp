@@ -3,14 +3,17 @@
 // OpenMP where present): one include for a first program or an experiment. It costs compile time
 // (every header, Eigen's solvers included); projects that care include the headers they use.
 // Not here, because they need the io component (find_package(viscodem COMPONENTS io), target
-// viscodem::io: toml++ and stb): io/config.hpp, io/png.hpp, sample/image.hpp, and the oil-sand
-// study (oilsand/), which is an application of the library rather than a part of it.
+// viscodem::io: toml++, stb and nlohmann-json): io/config.hpp, io/png.hpp, io/json.hpp,
+// io/micrograph.hpp, and the oil-sand study (oilsand/), which is an application of the library
+// rather than a part of it. The order below is the layer order (docs/architecture.md, "Layers").
 
 #include "viscodem/core/assembly.hpp"
+#include "viscodem/core/box.hpp"
 #include "viscodem/core/domain.hpp"
 #include "viscodem/core/error.hpp"
 #include "viscodem/core/phase.hpp"
 #include "viscodem/core/policy_name.hpp"
+#include "viscodem/core/raster.hpp"
 #include "viscodem/core/vec2.hpp"
 #include "viscodem/core/wall.hpp"
 
@@ -22,6 +25,7 @@
 #include "viscodem/contact/capillary.hpp"
 #include "viscodem/contact/capillary_formulas.hpp"
 #include "viscodem/contact/concepts.hpp"
+#include "viscodem/contact/contact_view.hpp"
 #include "viscodem/contact/excluded_volume.hpp"
 #include "viscodem/contact/linear.hpp"
 #include "viscodem/contact/squeeze_film.hpp"
@@ -41,6 +45,8 @@
 #include "viscodem/boundary/servo.hpp"
 
 #include "viscodem/simulation.hpp"
+#include "viscodem/simulation/capillary_bridges.hpp"
+#include "viscodem/simulation/run_guard.hpp"
 #include "viscodem/simulation_policies.hpp"
 
 #include "viscodem/measure/dynamic.hpp"
@@ -51,6 +57,7 @@
 
 #include "viscodem/sample/clump.hpp"
 #include "viscodem/sample/grain_shapes.hpp"
+#include "viscodem/sample/image.hpp"
 #include "viscodem/sample/pack.hpp"
 #include "viscodem/sample/psd.hpp"
 #include "viscodem/sample/water_films.hpp"
@@ -60,9 +67,11 @@
 #include "viscodem/calibrate/micro_macro.hpp"
 #include "viscodem/calibrate/tts.hpp"
 
+#include "viscodem/io/box_history.hpp"
 #include "viscodem/io/csv.hpp"
+#include "viscodem/io/dsr_csv.hpp"
 #include "viscodem/io/history.hpp"
-#include "viscodem/io/json.hpp"
 #include "viscodem/io/progress.hpp"
 #include "viscodem/io/sample_file.hpp"
+#include "viscodem/io/sieve_csv.hpp"
 #include "viscodem/io/vtk.hpp"

@@ -7,6 +7,7 @@
 #include <numbers>
 
 #include <viscodem/io/config.hpp> // component io
+#include <viscodem/io/json.hpp>   // component io
 #include <viscodem/viscodem.hpp>  // the umbrella header
 
 int main() {
@@ -15,7 +16,10 @@ int main() {
     Config cfg = Config::parse("normal_stiffness_N_per_m = 1e6\n", "consumer.toml");
     const double k = cfg.get_positive("normal_stiffness_N_per_m", 0.0);
     cfg.finish();
-    const double r = 0.01, rho = 2650.0, v0 = 0.1, beta = 0.2; // SI
+    // The density through the JSON reader (nlohmann-json, found by the io component).
+    const Json meta = Json::parse(R"({"density_kg_per_m3": 2650})", "consumer.json");
+    const double rho = meta.at("density_kg_per_m3").number();
+    const double r = 0.01, v0 = 0.1, beta = 0.2; // SI
     Assembly a;
     a.add_disc({.center = {-r - 1e-4, 0.0}, .radius = r, .density = rho, .velocity = {v0, 0.0}});
     a.add_disc({.center = {r + 1e-4, 0.0}, .radius = r, .density = rho, .velocity = {-v0, 0.0}});

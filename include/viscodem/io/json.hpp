@@ -1,16 +1,22 @@
 #pragma once
-// A small strict JSON reader (RFC 8259: objects, arrays, strings, numbers, true/false/null) for
-// metadata files such as a micrograph's pixel size and phase colours. Errors name the source and
-// the line and column; lookups name the missing key or the wrong type.
-#include <cctype>
-#include <cerrno>
-#include <cstdlib>
+// JSON with nlohmann-json (Debian nlohmann-json3-dev; the io component): metadata files read (a
+// micrograph's pixel size and phase colours) and reports written (write_json). Json is a value of
+// a parsed document that knows where it sits ("meta.json: phases.quartz[2]"), so that every error
+// names the file and the key: a syntax error the line and column nlohmann reports, a lookup the
+// missing key or the wrong type. Stricter than nlohmann alone: a key that appears twice in one
+// object is refused (nlohmann keeps the last, which would let a typo'd copy override silently),
+// and so is nesting deeper than max_depth levels (metadata nests a few; a document of ten
+// thousand '[' is an attack or a corrupt file).
+#include <cstddef>
 #include <fstream>
-#include <map>
 #include <memory>
+#include <set>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
+
+#include <nlohmann/json.hpp>
 
 #include "viscodem/core/error.hpp"
 
@@ -19,61 +25,103 @@ namespace viscodem {
 class Json {
 public:
     enum class Kind { null, boolean, number, string, array, object };
+    /// Arrays and objects nested deeper than this are refused.
+    static constexpr std::size_t max_depth = 256;
 
-    Kind kind() const { return kind_; }
-    bool is_number() const { return kind_ == Kind::number; }
-    bool is_object() const { return kind_ == Kind::object; }
-    bool has(const std::string& key) const { return kind_ == Kind::object && object_.count(key); }
-
-    /// Member of an object; `where` names the object for the error ("micrograph.json: phases").
-    const Json& at(const std::string& key) const {
-        expect(Kind::object, "an object");
-        const auto it = object_.find(key);
-        if (it == object_.end())
-            throw input_error(detail::concat(where_, ": missing key '", key, "'"));
-        return it->second;
+    Kind kind() const {
+        switch (v_->type()) {
+        case nlohmann::json::value_t::boolean:
+            return Kind::boolean;
+        case nlohmann::json::value_t::number_integer:
+        case nlohmann::json::value_t::number_unsigned:
+        case nlohmann::json::value_t::number_float:
+            return Kind::number;
+        case nlohmann::json::value_t::string:
+            return Kind::string;
+        case nlohmann::json::value_t::array:
+            return Kind::array;
+        case nlohmann::json::value_t::object:
+            return Kind::object;
+        default:
+            return Kind::null;
+        }
     }
-    const Json& operator[](std::size_t k) const {
+    bool is_number() const { return kind() == Kind::number; }
+    bool is_object() const { return kind() == Kind::object; }
+    bool has(const std::string& key) const { return is_object() && v_->contains(key); }
+
+    /// Member of an object.
+    Json at(const std::string& key) const {
+        expect(Kind::object, "an object");
+        const auto it = v_->find(key);
+        if (it == v_->end()) throw input_error(detail::concat(where_, ": missing key '", key, "'"));
+        return {doc_, &*it, member_where(key)};
+    }
+    Json operator[](std::size_t k) const {
         expect(Kind::array, "an array");
-        if (k >= array_.size())
+        if (k >= v_->size())
             throw input_error(
-                detail::concat(where_, ": index ", k, " out of an array of ", array_.size()));
-        return array_[k];
+                detail::concat(where_, ": index ", k, " out of an array of ", v_->size()));
+        return {doc_, &(*v_)[k], detail::concat(where_, "[", k, "]")};
     }
     std::size_t size() const {
-        if (kind_ == Kind::array) return array_.size();
-        expect(Kind::object, "an array or an object");
-        return object_.size();
+        if (kind() != Kind::array) expect(Kind::object, "an array or an object");
+        return v_->size();
     }
     double number() const {
         expect(Kind::number, "a number");
-        return number_;
+        return v_->get<double>();
     }
     const std::string& string() const {
         expect(Kind::string, "a string");
-        return string_;
+        return v_->get_ref<const std::string&>();
     }
     bool boolean() const {
         expect(Kind::boolean, "true or false");
-        return boolean_;
+        return v_->get<bool>();
     }
-    const std::map<std::string, Json>& members() const {
+    /// The members of an object, by key.
+    std::vector<std::pair<std::string, Json>> members() const {
         expect(Kind::object, "an object");
-        return object_;
+        std::vector<std::pair<std::string, Json>> out;
+        for (auto it = v_->begin(); it != v_->end(); ++it)
+            out.push_back({it.key(), Json{doc_, &it.value(), member_where(it.key())}});
+        return out;
     }
-    /// Where this value sits, e.g. "meta.json: phases.quartz".
+    /// Where this value sits, e.g. "meta.json: phases.quartz"; the document itself: the source.
     const std::string& where() const { return where_; }
+    /// The nlohmann value, for what this class does not wrap.
+    const nlohmann::json& value() const { return *v_; }
 
+    /// Parses `text`; `source` names it in errors (a file name).
     static Json parse(const std::string& text, const std::string& source) {
-        Parser p{text, source, 0};
-        p.skip_space();
-        Json v = p.value(source + ":");
-        p.skip_space();
-        if (p.pos != text.size()) p.fail("unexpected text after the JSON value");
-        return v;
+        auto doc = std::make_shared<nlohmann::json>();
+        Checks checks{source, {}};
+        try {
+            *doc = nlohmann::json::parse(
+                text, [&](int depth, nlohmann::json::parse_event_t event, nlohmann::json& parsed) {
+                    return checks(depth, event, parsed);
+                });
+        } catch (const nlohmann::json::parse_error& e) {
+            // "[json.exception.parse_error.101] parse error at line 1, column 13: syntax error
+            // ...": the source first, then nlohmann's own words from the position on.
+            std::string what = e.what();
+            const std::string at = "parse error at ";
+            const auto p = what.find(at);
+            what = p == std::string::npos ? what : what.substr(p + at.size());
+            throw input_error(detail::concat(source, ": ", printable(what)));
+        } catch (const nlohmann::json::exception& e) {
+            // Other refusals carry no position, e.g. "number overflow parsing '1e999'".
+            std::string what = e.what();
+            const auto p = what.find("] ");
+            what = p == std::string::npos ? what : what.substr(p + 2);
+            throw input_error(detail::concat(source, ": ", printable(what)));
+        }
+        const nlohmann::json* root = doc.get();
+        return {std::move(doc), root, source};
     }
     static Json read(const std::string& path) {
-        std::ifstream in(path);
+        std::ifstream in(path, std::ios::binary);
         if (!in) throw input_error(detail::concat("cannot read '", path, "'"));
         std::stringstream ss;
         ss << in.rdbuf();
@@ -81,239 +129,112 @@ public:
     }
 
 private:
+    Json(std::shared_ptr<const nlohmann::json> doc, const nlohmann::json* v, std::string where)
+        : doc_(std::move(doc)), v_(v), where_(std::move(where)) {}
+
     void expect(Kind k, const char* what) const {
-        if (kind_ != k) throw input_error(detail::concat(where_, " must be ", what));
+        if (kind() != k)
+            throw input_error(detail::concat(where_, " must be ", what, ", not ", type_name()));
+    }
+    std::string type_name() const {
+        switch (kind()) {
+        case Kind::null:
+            return "null";
+        case Kind::boolean:
+            return "a boolean";
+        case Kind::number:
+            return "a number";
+        case Kind::string:
+            return "a string";
+        case Kind::array:
+            return "an array";
+        default:
+            return "an object";
+        }
+    }
+    /// Members of the document itself are "source: key"; deeper ones "source: a.b".
+    std::string member_where(const std::string& key) const {
+        return v_ == doc_.get() ? detail::concat(where_, ": ", key)
+                                : detail::concat(where_, ".", key);
+    }
+    /// nlohmann quotes what it last read, which may hold bytes of any value.
+    static std::string printable(std::string s) {
+        for (char& c : s)
+            if (static_cast<unsigned char>(c) < 0x20 || static_cast<unsigned char>(c) > 0x7e)
+                c = '?';
+        return s;
     }
 
-    struct Parser {
-        const std::string& s;
+    /// The parse callback: refuses nesting beyond max_depth and a key repeated in one object,
+    /// naming the object as Json::where would.
+    struct Checks {
+        struct Open {
+            bool array = false;
+            std::size_t index = 0;      ///< arrays: the element being read
+            std::string key;            ///< objects: the member being read
+            std::set<std::string> keys; ///< objects: the keys read so far
+        };
         const std::string& source;
-        std::size_t pos;
-        std::size_t depth = 0; ///< arrays and objects open around pos
-        /// Nesting allowed: value() recurses once per level, and some ten thousand levels
-        /// ("[[[[...") overflow the stack (fuzz/fuzz_micrograph_json). Metadata nests a few.
-        static constexpr std::size_t max_depth = 256;
+        std::vector<Open> open; ///< the containers around the parser, outermost first
 
-        [[noreturn]] void fail(const std::string& what) const {
-            std::size_t line = 1, col = 1;
-            for (std::size_t k = 0; k < pos && k < s.size(); ++k) {
-                if (s[k] == '\n') {
-                    ++line;
-                    col = 1;
-                } else {
-                    ++col;
-                }
+        std::string where() const {
+            std::string w = source;
+            for (std::size_t k = 0; k + 1 < open.size(); ++k)
+                w += open[k].array ? detail::concat("[", open[k].index, "]")
+                                   : (k == 0 ? ": " : ".") + open[k].key;
+            return w;
+        }
+        void element_read() {
+            if (!open.empty() && open.back().array) ++open.back().index;
+        }
+        bool operator()(int depth, nlohmann::json::parse_event_t event, nlohmann::json& parsed) {
+            using E = nlohmann::json::parse_event_t;
+            switch (event) {
+            case E::object_start:
+            case E::array_start:
+                // depth: the containers around this one.
+                if (std::size_t(depth) >= max_depth)
+                    throw input_error(detail::concat(source,
+                                                     ": arrays and objects nested deeper "
+                                                     "than ",
+                                                     max_depth, " levels"));
+                open.push_back({event == E::array_start, 0, {}, {}});
+                break;
+            case E::object_end:
+            case E::array_end:
+                open.pop_back();
+                element_read();
+                break;
+            case E::key: {
+                const std::string& k = parsed.get_ref<const std::string&>();
+                if (!open.back().keys.insert(k).second)
+                    throw input_error(
+                        detail::concat(where(), ": duplicate key '", printable(k), "'"));
+                open.back().key = k;
+                break;
             }
-            throw input_error(
-                detail::concat(source, ": line ", line, ", column ", col, ": ", what));
-        }
-        void skip_space() {
-            while (pos < s.size() &&
-                   (s[pos] == ' ' || s[pos] == '\t' || s[pos] == '\n' || s[pos] == '\r'))
-                ++pos;
-        }
-        bool literal(const char* word) {
-            const std::string w(word);
-            if (s.compare(pos, w.size(), w) != 0) return false;
-            pos += w.size();
+            case E::value:
+                element_read();
+                break;
+            }
             return true;
-        }
-        Json value(const std::string& where) {
-            if (pos >= s.size()) fail("unexpected end of input");
-            Json v;
-            v.where_ = where;
-            const char c = s[pos];
-            if (c == '{' || c == '[') {
-                if (depth == max_depth)
-                    fail(detail::concat("arrays and objects nested deeper than ", max_depth,
-                                        " levels"));
-                ++depth;
-            }
-            // The object and array branches return from several places.
-            struct Close {
-                std::size_t& depth;
-                bool open;
-                ~Close() {
-                    if (open) --depth;
-                }
-            } close{depth, c == '{' || c == '['};
-            if (c == '{') {
-                v.kind_ = Kind::object;
-                ++pos;
-                skip_space();
-                if (pos < s.size() && s[pos] == '}') {
-                    ++pos;
-                    return v;
-                }
-                for (;;) {
-                    skip_space();
-                    if (pos >= s.size() || s[pos] != '"') fail("expected a string key");
-                    const std::string key = string_body();
-                    skip_space();
-                    if (pos >= s.size() || s[pos] != ':') fail("expected ':' after a key");
-                    ++pos;
-                    skip_space();
-                    if (v.object_.count(key)) fail("duplicate key '" + key + "'");
-                    const bool top = where.back() == ':';
-                    v.object_.emplace(key, value(where + (top ? " " : ".") + key));
-                    skip_space();
-                    if (pos < s.size() && s[pos] == ',') {
-                        ++pos;
-                        continue;
-                    }
-                    if (pos < s.size() && s[pos] == '}') {
-                        ++pos;
-                        return v;
-                    }
-                    fail("expected ',' or '}' in an object");
-                }
-            }
-            if (c == '[') {
-                v.kind_ = Kind::array;
-                ++pos;
-                skip_space();
-                if (pos < s.size() && s[pos] == ']') {
-                    ++pos;
-                    return v;
-                }
-                for (;;) {
-                    skip_space();
-                    v.array_.push_back(value(detail::concat(where, "[", v.array_.size(), "]")));
-                    skip_space();
-                    if (pos < s.size() && s[pos] == ',') {
-                        ++pos;
-                        continue;
-                    }
-                    if (pos < s.size() && s[pos] == ']') {
-                        ++pos;
-                        return v;
-                    }
-                    fail("expected ',' or ']' in an array");
-                }
-            }
-            if (c == '"') {
-                v.kind_ = Kind::string;
-                v.string_ = string_body();
-                return v;
-            }
-            if (literal("true")) {
-                v.kind_ = Kind::boolean;
-                v.boolean_ = true;
-                return v;
-            }
-            if (literal("false")) {
-                v.kind_ = Kind::boolean;
-                return v;
-            }
-            if (literal("null")) return v;
-            if (c == '-' || (c >= '0' && c <= '9')) {
-                // Strict grammar: -? (0 | [1-9][0-9]*) (. [0-9]+)? ([eE] [+-]? [0-9]+)?
-                const std::size_t start = pos;
-                const auto digits = [&] {
-                    const std::size_t b = pos;
-                    while (pos < s.size() && s[pos] >= '0' && s[pos] <= '9') ++pos;
-                    return pos - b;
-                };
-                if (s[pos] == '-') ++pos;
-                if (pos < s.size() && s[pos] == '0')
-                    ++pos;
-                else if (digits() == 0)
-                    fail("malformed number");
-                if (pos < s.size() && s[pos] == '.') {
-                    ++pos;
-                    if (digits() == 0) fail("malformed number: no digits after '.'");
-                }
-                if (pos < s.size() && (s[pos] == 'e' || s[pos] == 'E')) {
-                    ++pos;
-                    if (pos < s.size() && (s[pos] == '+' || s[pos] == '-')) ++pos;
-                    if (digits() == 0) fail("malformed number: no digits in the exponent");
-                }
-                const std::string text = s.substr(start, pos - start);
-                errno = 0;
-                v.number_ = std::strtod(text.c_str(), nullptr);
-                if (errno == ERANGE) fail("number out of range: " + text);
-                v.kind_ = Kind::number;
-                return v;
-            }
-            fail(std::string("unexpected character '") + c + "'");
-        }
-        std::string string_body() {
-            ++pos; // opening quote
-            std::string out;
-            while (pos < s.size() && s[pos] != '"') {
-                const char c = s[pos++];
-                if (static_cast<unsigned char>(c) < 0x20) fail("control character in a string");
-                if (c != '\\') {
-                    out += c;
-                    continue;
-                }
-                if (pos >= s.size()) break;
-                const char e = s[pos++];
-                switch (e) {
-                case '"':
-                    out += '"';
-                    break;
-                case '\\':
-                    out += '\\';
-                    break;
-                case '/':
-                    out += '/';
-                    break;
-                case 'b':
-                    out += '\b';
-                    break;
-                case 'f':
-                    out += '\f';
-                    break;
-                case 'n':
-                    out += '\n';
-                    break;
-                case 'r':
-                    out += '\r';
-                    break;
-                case 't':
-                    out += '\t';
-                    break;
-                case 'u': {
-                    // strtoul alone would take "\u12" followed by '"' as 0x12 and step over
-                    // the closing quote.
-                    if (pos + 4 > s.size()) fail("truncated \\u escape");
-                    for (std::size_t k = pos; k < pos + 4; ++k)
-                        if (!std::isxdigit(static_cast<unsigned char>(s[k])))
-                            fail("\\u escape needs 4 hexadecimal digits, got '" + s.substr(pos, 4) +
-                                 "'");
-                    const unsigned long cp = std::strtoul(s.substr(pos, 4).c_str(), nullptr, 16);
-                    pos += 4;
-                    // Metadata keys are ASCII; other code points are kept as UTF-8 (BMP only).
-                    if (cp < 0x80) {
-                        out += char(cp);
-                    } else if (cp < 0x800) {
-                        out += char(0xC0 | (cp >> 6));
-                        out += char(0x80 | (cp & 0x3F));
-                    } else {
-                        out += char(0xE0 | (cp >> 12));
-                        out += char(0x80 | ((cp >> 6) & 0x3F));
-                        out += char(0x80 | (cp & 0x3F));
-                    }
-                    break;
-                }
-                default:
-                    fail(std::string("unknown escape '\\") + e + "'");
-                }
-            }
-            if (pos >= s.size()) fail("unterminated string");
-            ++pos;
-            return out;
         }
     };
 
-    Kind kind_ = Kind::null;
-    bool boolean_ = false;
-    double number_ = 0.0;
-    std::string string_;
-    std::vector<Json> array_;
-    std::map<std::string, Json> object_;
+    std::shared_ptr<const nlohmann::json> doc_;
+    const nlohmann::json* v_;
     std::string where_;
 };
+
+/// Writes `doc` to `path`, two spaces per level: strings escaped as JSON wants (quotes,
+/// backslashes and every control character), bytes that are not UTF-8 replaced by U+FFFD, and
+/// numbers that are not finite written as null.
+inline void write_json(const std::string& path, const nlohmann::ordered_json& doc) {
+    std::ofstream f(path, std::ios::binary);
+    if (!f) throw input_error(detail::concat("cannot write '", path, "'"));
+    f << doc.dump(2, ' ', false, nlohmann::ordered_json::error_handler_t::replace) << "\n";
+    f.close();
+    if (!f) throw input_error(detail::concat("writing '", path, "' failed"));
+}
 
 } // namespace viscodem

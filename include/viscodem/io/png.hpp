@@ -42,30 +42,9 @@
 #endif
 
 #include "viscodem/core/error.hpp"
+#include "viscodem/core/raster.hpp"
 
 namespace viscodem {
-
-/// 8-bit RGB pixels, row-major from the top-left corner: pixel (x, y) at 3 (y width + x).
-struct RgbImage {
-    int width = 0;
-    int height = 0;
-    std::vector<std::uint8_t> rgb;
-
-    std::uint8_t channel(int x, int y, int c) const {
-        return rgb[3 * (std::size_t(y) * std::size_t(width) + std::size_t(x)) + std::size_t(c)];
-    }
-};
-
-/// 16-bit grey pixels (a label map), row-major from the top-left corner.
-struct GreyImage16 {
-    int width = 0;
-    int height = 0;
-    std::vector<std::uint16_t> value;
-
-    std::uint16_t at(int x, int y) const {
-        return value[std::size_t(y) * std::size_t(width) + std::size_t(x)];
-    }
-};
 
 namespace detail {
 /// A PNG file's bytes for stb, less its empty IDAT chunks, after checking that every chunk up to

@@ -10,6 +10,7 @@
 
 #include "viscodem/io/checkpoint.hpp"
 #include "viscodem/io/config.hpp"
+#include "viscodem/io/micrograph.hpp"
 #include "viscodem/io/sieve_csv.hpp"
 #include "viscodem/oilsand/consolidate.hpp"
 #include "viscodem/oilsand/model.hpp"

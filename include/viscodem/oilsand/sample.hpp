@@ -36,6 +36,7 @@
 
 #include "viscodem/core/assembly.hpp"
 #include "viscodem/core/error.hpp"
+#include "viscodem/io/micrograph.hpp"
 #include "viscodem/oilsand/model.hpp"
 #include "viscodem/sample/grain_shapes.hpp"
 #include "viscodem/sample/image.hpp"

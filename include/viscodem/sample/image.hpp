@@ -39,13 +39,12 @@
 // top, has its centre at ((px + 0.5) s, (H − py − 0.5) s), s the pixel size. The box is
 // [0, W s] x [0, H s]; no walls are added.
 //
-// Uses io/png.hpp: define VISCODEM_PNG_IMPLEMENTATION in exactly one .cpp (see png.hpp).
+// The images come in as pixels (core/raster.hpp); io/micrograph.hpp reads them and the JSON from
+// files.
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
-#include <filesystem>
-#include <limits>
 #include <numbers>
 #include <queue>
 #include <span>
@@ -56,8 +55,8 @@
 
 #include "viscodem/core/assembly.hpp"
 #include "viscodem/core/error.hpp"
-#include "viscodem/io/json.hpp"
-#include "viscodem/io/png.hpp"
+#include "viscodem/core/raster.hpp"
+#include "viscodem/detect/broad_phase.hpp"
 #include "viscodem/sample/clump.hpp"
 #include "viscodem/sample/water_films.hpp"
 
@@ -78,7 +77,8 @@ struct PhaseFractions {
     double quartz = 0.0, bitumen = 0.0, water = 0.0, air = 0.0;
 };
 
-/// What the JSON beside a micrograph says. Paths are resolved against the JSON's folder.
+/// What the JSON beside a micrograph says (read_micrograph_json, io/micrograph.hpp). Paths are
+/// resolved against the JSON's folder.
 struct MicrographInfo {
     std::string image;         ///< phase map PNG
     std::string grain_labels;  ///< 16-bit label PNG; empty: none
@@ -87,51 +87,6 @@ struct MicrographInfo {
     PhaseColours colours;
     bool synthetic = false; ///< the JSON says the data are synthetic
 };
-
-inline MicrographInfo read_micrograph_json(const std::string& path) {
-    const Json j = Json::read(path);
-    const std::filesystem::path dir = std::filesystem::path(path).parent_path();
-    MicrographInfo m;
-    m.image = (dir / j.at("image").string()).string();
-    if (j.has("grain_labels") && j.at("grain_labels").kind() != Json::Kind::null)
-        m.grain_labels = (dir / j.at("grain_labels").string()).string();
-    m.pixel_size = j.at("pixel_size_m").number();
-    require_positive(j.at("pixel_size_m").where() + " [m]", m.pixel_size);
-    // Checked before the conversion: a double beyond int's range does not convert (found by
-    // fuzz/fuzz_micrograph_json: "height_px": 75044...4 with 94 digits).
-    const auto pixels = [&](const char* key) {
-        const Json& v = j.at(key);
-        const double n = v.number();
-        if (!(n >= 1.0 && n <= double(std::numeric_limits<int>::max()) && n == std::floor(n)))
-            throw input_error(
-                detail::concat(v.where(), " must be a whole number of pixels >= 1, got ", n));
-        return int(n);
-    };
-    if (j.has("width_px")) m.width = pixels("width_px");
-    if (j.has("height_px")) m.height = pixels("height_px");
-    if (j.has("synthetic")) m.synthetic = j.at("synthetic").boolean();
-    const Json& ph = j.at("phases");
-    const auto colour = [&](const char* name) {
-        const Json& c = ph.at(name);
-        require(c.kind() == Json::Kind::array && c.size() == 3,
-                c.where() + " must be an array of 3 values [R, G, B]");
-        Rgb rgb{};
-        for (std::size_t k = 0; k < 3; ++k) {
-            const double v = c[k].number();
-            if (!(v >= 0 && v <= 255 && v == std::floor(v)))
-                throw input_error(
-                    detail::concat(c[k].where(), " must be an integer in [0, 255], got ", v));
-            rgb[k] = std::uint8_t(v);
-        }
-        return rgb;
-    };
-    m.colours = {colour("quartz"), colour("bitumen"), colour("water"), colour("air")};
-    for (const auto& [key, value] : ph.members())
-        if (key != "quartz" && key != "bitumen" && key != "water" && key != "air")
-            throw input_error(detail::concat(value.where(), ": unknown phase '", key,
-                                             "' (known: quartz, bitumen, water, air)"));
-    return m;
-}
 
 struct MicrographOptions {
     /// Quartz pebbles, lengths in pixels: the resolution. The default gives about 2500 pebbles
@@ -255,31 +210,6 @@ inline double admissible_radius(double r_other, double d, double m) {
     if (d >= (2.0 - m) * r_other) return d - (1.0 - m) * r_other; // r >= r_other branch
     return std::max(0.0, (d - r_other) / (1.0 - m));
 }
-
-/// Cell hash of discs in pixel units.
-struct DiscGrid {
-    double cell = 1.0;
-    std::unordered_map<std::int64_t, std::vector<std::uint32_t>> cells;
-    static std::int64_t key(std::int64_t x, std::int64_t y) { return (x << 32) ^ (y & 0xFFFFFFFF); }
-    void insert(Vec2 c, std::uint32_t id) {
-        cells[key(std::int64_t(std::floor(c.x / cell)), std::int64_t(std::floor(c.y / cell)))]
-            .push_back(id);
-    }
-    /// Calls f(id) for discs in the cells within `reach` of c.
-    template <class F>
-    void near(Vec2 c, double reach, F&& f) const {
-        const auto x0 = std::int64_t(std::floor((c.x - reach) / cell)),
-                   x1 = std::int64_t(std::floor((c.x + reach) / cell));
-        const auto y0 = std::int64_t(std::floor((c.y - reach) / cell)),
-                   y1 = std::int64_t(std::floor((c.y + reach) / cell));
-        for (auto y = y0; y <= y1; ++y)
-            for (auto x = x0; x <= x1; ++x) {
-                const auto it = cells.find(key(x, y));
-                if (it != cells.end())
-                    for (auto id : it->second) f(id);
-            }
-    }
-};
 } // namespace detail
 
 /// Builds the sample from the phase map and, when not null, the grain labels.
@@ -461,29 +391,31 @@ inline MicrographSample sample_from_micrograph(const RgbImage& phases, const Gre
     // smaller radius.
     const double m = opt.max_overlap * (1.0 - 1e-6); // round-off margin to the engine's test
     const double mq = opt.quartz_max_overlap * (1.0 - 1e-6);
-    detail::DiscGrid qgrid{2.0 * (opt.quartz_fill.max_radius + opt.quartz_fill.max_dilation), {}};
+    const double quartz_cell = 2.0 * (opt.quartz_fill.max_radius + opt.quartz_fill.max_dilation);
     std::vector<std::pair<std::int32_t, std::uint32_t>> qref;
+    std::vector<Vec2> qcentre;
     for (std::int32_t g = 0; g < n_grains; ++g)
         for (std::uint32_t k = 0; k < grain_pebbles[std::size_t(g)].size(); ++k) {
-            qgrid.insert(grain_pebbles[std::size_t(g)][k].center, std::uint32_t(qref.size()));
+            qcentre.push_back(grain_pebbles[std::size_t(g)][k].center);
             qref.push_back({g, k});
         }
+    // The shrinking below depends on the order pairs are met in: the grid's order is fixed.
+    CellGrid qgrid;
+    qgrid.build(qcentre, quartz_cell);
     const auto qpeb = [&](std::uint32_t id) -> PebbleSpec& {
         return grain_pebbles[std::size_t(qref[id].first)][qref[id].second];
     };
     for (std::uint32_t id = 0; id < qref.size(); ++id)
-        qgrid.near(qpeb(id).center,
-                   2.0 * (opt.quartz_fill.max_radius + opt.quartz_fill.max_dilation),
-                   [&](std::uint32_t o) {
-                       if (o <= id || qref[o].first == qref[id].first) return;
-                       PebbleSpec &a = qpeb(id), &b = qpeb(o);
-                       const double d = norm(a.center - b.center);
-                       if (a.radius + b.radius - d <= mq * std::min(a.radius, b.radius)) return;
-                       PebbleSpec& big = a.radius >= b.radius ? a : b;
-                       const PebbleSpec& other = a.radius >= b.radius ? b : a;
-                       big.radius = std::max(0.05 * big.radius,
-                                             detail::admissible_radius(other.radius, d, mq));
-                   });
+        qgrid.for_each_near(qpeb(id).center, quartz_cell, [&](std::uint32_t o) {
+            if (o <= id || qref[o].first == qref[id].first) return;
+            PebbleSpec &a = qpeb(id), &b = qpeb(o);
+            const double d = norm(a.center - b.center);
+            if (a.radius + b.radius - d <= mq * std::min(a.radius, b.radius)) return;
+            PebbleSpec& big = a.radius >= b.radius ? a : b;
+            const PebbleSpec& other = a.radius >= b.radius ? b : a;
+            big.radius =
+                std::max(0.05 * big.radius, detail::admissible_radius(other.radius, d, mq));
+        });
 
     for (std::uint32_t id = 0; id < qref.size(); ++id) { // the box edges, as walls
         PebbleSpec& q = qpeb(id);
@@ -517,17 +449,18 @@ inline MicrographSample sample_from_micrograph(const RgbImage& phases, const Gre
     const double rb = opt.bitumen_radius_px;
     const double target_bitumen = double(count[1]);
     const double reach = 2.0 * rb + opt.quartz_fill.max_radius + opt.quartz_fill.max_dilation;
-    detail::DiscGrid bgrid{reach, {}};
+    CellGrid bgrid; // the discs placed so far
+    bgrid.cover({0.0, 0.0}, {double(W), double(H)}, reach);
     std::vector<PebbleSpec> bdiscs;
     const auto admissible = [&](Vec2 c) {
         // The box edge is a wall, not a neighbour: a disc crossing it would be cut to fit
         // before the run (oilsand's clean-up), and the bitumen it held outside the box lost.
         double r = std::min({c.x, c.y, W - c.x, H - c.y, rb});
-        qgrid.near(c, reach, [&](std::uint32_t o) {
+        qgrid.for_each_near(c, reach, [&](std::uint32_t o) {
             const PebbleSpec& q = qpeb(o);
             r = std::min(r, detail::admissible_radius(q.radius, norm(q.center - c), m));
         });
-        bgrid.near(c, reach, [&](std::uint32_t o) {
+        bgrid.for_each_near(c, reach, [&](std::uint32_t o) {
             r = std::min(
                 r, detail::admissible_radius(bdiscs[o].radius, norm(bdiscs[o].center - c), m));
         });
@@ -602,12 +535,11 @@ inline MicrographSample sample_from_micrograph(const RgbImage& phases, const Gre
     const std::int32_t n_water = flood(wet, 2, wid, true);
     out.water.resize(std::size_t(n_water));
     Assembly& as = out.assembly;
-    detail::DiscGrid all{2.0 * std::max(rb, opt.quartz_fill.max_radius) * s, {}};
+    CellGrid all;
+    all.build(as.pebble_position, 2.0 * std::max(rb, opt.quartz_fill.max_radius) * s);
     double r_max = 0.0;
-    for (std::uint32_t p = 0; p < as.pebble_count(); ++p) {
-        all.insert(as.pebble_position[p], p);
+    for (std::uint32_t p = 0; p < as.pebble_count(); ++p)
         r_max = std::max(r_max, as.pebble_radius[p]);
-    }
     std::vector<std::int32_t> seen(as.pebble_count(), -1);
     for (int y = 0; y < H; ++y)
         for (int x = 0; x < W; ++x) {
@@ -618,7 +550,7 @@ inline MicrographSample sample_from_micrograph(const RgbImage& phases, const Gre
             reg.pixels.push_back(c);
             reg.area += s * s;
             reg.centroid += c;
-            all.near(c, r_max + s, [&](std::uint32_t p) {
+            all.for_each_near(c, r_max + s, [&](std::uint32_t p) {
                 if (seen[p] == w) return;
                 if (norm(as.pebble_position[p] - c) <= as.pebble_radius[p] + s) {
                     seen[p] = w;
@@ -648,27 +580,22 @@ inline MicrographSample sample_from_micrograph(const RgbImage& phases, const Gre
     return out;
 }
 
-/// Reads the JSON, the phase map and (when the JSON names one) the label map, and builds the
-/// sample.
-inline MicrographSample sample_from_micrograph(const std::string& json_path,
-                                               const MicrographOptions& opt) {
-    const MicrographInfo info = read_micrograph_json(json_path);
-    const RgbImage img = read_png_rgb(info.image);
-    if (info.grain_labels.empty()) return sample_from_micrograph(img, nullptr, info, opt);
-    const GreyImage16 labels = read_png_grey16(info.grain_labels);
-    return sample_from_micrograph(img, &labels, info, opt);
-}
+/// An assembly drawn as a phase map, and the fractions of its pixels.
+struct PhaseImage {
+    RgbImage image;
+    PhaseFractions fractions;
+};
 
-/// Rasterises the assembly at `pixel_size` [m] into a PNG coloured by phase (pixel centres
-/// inside a pebble take its phase; quartz drawn over bitumen over water) and returns the
-/// fractions of the raster. The frame is [lower, upper], or the bounding box of pebbles and
-/// walls when lower == upper. Water regions, when given, are drawn from their pixels.
-inline PhaseFractions write_phase_png(const Assembly& a, const std::string& path, double pixel_size,
-                                      std::span<const WaterRegion> water = {}, Vec2 lower = {},
-                                      Vec2 upper = {}, const PhaseColours& colours = {}) {
-    require_positive("phase PNG pixel size [m]", pixel_size);
+/// Rasterises the assembly at `pixel_size` [m] into an image coloured by phase (pixel centres
+/// inside a pebble take its phase; quartz drawn over bitumen over water). The frame is
+/// [lower, upper], or the bounding box of pebbles and walls when lower == upper. Water regions,
+/// when given, are drawn from their pixels. write_phase_png (io/micrograph.hpp) writes it.
+inline PhaseImage phase_image(const Assembly& a, double pixel_size,
+                              std::span<const WaterRegion> water = {}, Vec2 lower = {},
+                              Vec2 upper = {}, const PhaseColours& colours = {}) {
+    require_positive("phase image pixel size [m]", pixel_size);
     if (lower == upper) {
-        require(a.pebble_count() > 0 || !a.walls.empty(), "write_phase_png: empty assembly");
+        require(a.pebble_count() > 0 || !a.walls.empty(), "phase image: empty assembly");
         lower = {1e300, 1e300};
         upper = {-1e300, -1e300};
         const auto take = [&](Vec2 lo, Vec2 hi) {
@@ -687,7 +614,7 @@ inline PhaseFractions write_phase_png(const Assembly& a, const std::string& path
     const int W = int(std::lround((upper.x - lower.x) / pixel_size));
     const int H = int(std::lround((upper.y - lower.y) / pixel_size));
     require(W > 0 && H > 0 && double(W) * H < 1e8,
-            detail::concat("write_phase_png: ", W, " x ", H, " px; choose another pixel size"));
+            detail::concat("phase image: ", W, " x ", H, " px; choose another pixel size"));
     std::vector<std::uint8_t> code(std::size_t(W) * H, 3);
     const auto paint = [&](Vec2 c, double r, std::uint8_t v) {
         detail::for_pixels_in_disc(W, H, (c.x - lower.x) / pixel_size, (upper.y - c.y) / pixel_size,
@@ -711,9 +638,8 @@ inline PhaseFractions write_phase_png(const Assembly& a, const std::string& path
         ++n[code[k]];
         for (int c = 0; c < 3; ++c) img.rgb[3 * k + std::size_t(c)] = col[code[k]][std::size_t(c)];
     }
-    write_png_rgb(path, img);
     const double t = double(code.size());
-    return {n[0] / t, n[1] / t, n[2] / t, n[3] / t};
+    return {std::move(img), {n[0] / t, n[1] / t, n[2] / t, n[3] / t}};
 }
 
 } // namespace viscodem
