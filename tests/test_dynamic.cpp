@@ -223,7 +223,7 @@ TEST_CASE("distortion: the second and third harmonics of a strain, none in a sin
 }
 
 TEST_CASE("window_vertex: sub-sample peak, record ends, few samples, no maximum") {
-    using dynamic::internal::window_vertex;
+    using dynamic::detail::window_vertex;
     const double period = 1.0, h = period / 200.0, half = period / 12.0;
     std::vector<double> t;
     for (int i = 0; i <= 200; ++i) t.push_back(i * h);
@@ -257,9 +257,8 @@ TEST_CASE("window_vertex: sub-sample peak, record ends, few samples, no maximum"
         for (int i = 0; i <= 20; ++i) c.push_back(i * period / 20.0);
         const auto y = [&](std::size_t i) { return std::cos(2.0 * pi * (c[i] - 0.513) / period); };
         const std::size_t m = 10;
-        CHECK(
-            window_vertex(std::span<const double>(c), y, m, half) ==
-            dynamic::internal::parabola_vertex(c[m - 1], y(m - 1), c[m], y(m), c[m + 1], y(m + 1)));
+        CHECK(window_vertex(std::span<const double>(c), y, m, half) ==
+              dynamic::detail::parabola_vertex(c[m - 1], y(m - 1), c[m], y(m), c[m + 1], y(m + 1)));
     }
     // No maximum to refine (a ramp: the fit does not curve down): the three-point vertex,
     // which clamps to the last sample.
@@ -268,7 +267,7 @@ TEST_CASE("window_vertex: sub-sample peak, record ends, few samples, no maximum"
         CHECK(window_vertex(ts, y, t.size() - 1, half) == t.back());
         const auto z = [&](std::size_t i) { return (t[i] - 0.5) * (t[i] - 0.5); };
         CHECK(window_vertex(ts, z, 100, half) ==
-              dynamic::internal::parabola_vertex(t[99], z(99), t[100], z(100), t[101], z(101)));
+              dynamic::detail::parabola_vertex(t[99], z(99), t[100], z(100), t[101], z(101)));
     }
 }
 
@@ -346,8 +345,9 @@ double burgers_haversine_strain(const BurgersElement& e, double sigma_c, double 
 } // namespace
 
 TEST_CASE("exact Burgers response to a haversine: |E*|, phi, drift and loop area") {
-    // The earlier synthetic Burgers fits of the oil-sand parameters (docs/calibration.md, the paper's sets) (shear values, used here as a uniaxial
-    // element): 10 C and -30 C. Synthetic, not measured.
+    // The earlier synthetic Burgers fits of the oil-sand parameters (docs/calibration.md, the
+    // paper's sets) (shear values, used here as a uniaxial element): 10 C and -30 C. Synthetic, not
+    // measured.
     struct Case {
         std::string name;
         BurgersElement e;

@@ -27,12 +27,12 @@ namespace {
 const std::string data = std::string(VISCODEM_SOURCE_DIR) + "/data/";
 
 RunConfig quick_config(double temperature_C) {
-    Config cfg = Config::parse(detail::concat("image_png = 'oil_sand_micrograph.png'\n"
-                                              "meta_json = 'oil_sand_micrograph.json'\n"
-                                              "dsr_csv = 'bitumen_dsr.csv'\n"
-                                              "quick = true\n"
-                                              "temperature_C = ",
-                                              temperature_C, "\n"),
+    Config cfg = Config::parse(viscodem::detail::concat("image_png = 'oil_sand_micrograph.png'\n"
+                                                        "meta_json = 'oil_sand_micrograph.json'\n"
+                                                        "dsr_csv = 'bitumen_dsr.csv'\n"
+                                                        "quick = true\n"
+                                                        "temperature_C = ",
+                                                        temperature_C, "\n"),
                                "quick test config");
     return read_run_config(cfg, data);
 }

@@ -351,7 +351,7 @@ OilSim make_oil_sim() {
 } // namespace
 
 TEST_CASE("resume with every shipped law (oil-sand law set) and automatic platen masses") {
-    const auto setup = [](OilSim& s) { oil::internal::set_as_built_references(s); };
+    const auto setup = [](OilSim& s) { oil::detail::set_as_built_references(s); };
     {
         // Every rule holds contacts, so every law's state goes through the file.
         OilSim s = make_oil_sim();

@@ -127,8 +127,8 @@ TEST_CASE("a rendered CSV line is what CsvWriter writes") {
     std::string header, line;
     std::getline(in, header);
     std::getline(in, line);
-    CHECK(flagship::internal::csv_line("", v) == line + "\n");
-    CHECK(flagship::internal::csv_line("crop_b", v) == "crop_b," + line + "\n");
+    CHECK(flagship::detail::csv_line("", v) == line + "\n");
+    CHECK(flagship::detail::csv_line("crop_b", v) == "crop_b," + line + "\n");
     std::filesystem::remove(path);
 }
 

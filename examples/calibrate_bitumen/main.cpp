@@ -75,7 +75,7 @@ Settings read_settings(Config& cfg) {
 }
 
 std::string num(double v) {
-    return detail::concat(v);
+    return viscodem::detail::concat(v);
 }
 double deg(double rad) {
     return rad * 180.0 / std::numbers::pi;
@@ -112,7 +112,7 @@ void write_text(const std::string& path, const std::string& text) {
     const std::string tmp = path + ".tmp";
     {
         std::ofstream out(tmp);
-        if (!(out << text)) throw input_error(detail::concat("cannot write '", tmp, "'"));
+        if (!(out << text)) throw input_error(viscodem::detail::concat("cannot write '", tmp, "'"));
     }
     std::filesystem::rename(tmp, path);
 }
@@ -148,7 +148,8 @@ int main(int argc, char** argv) try {
 
     std::filesystem::create_directories(out_dir);
     const std::string dir = out_dir + "/";
-    const std::string window = detail::concat(s.fit.window.lo_rad_s, "-", s.fit.window.hi_rad_s);
+    const std::string window =
+        viscodem::detail::concat(s.fit.window.lo_rad_s, "-", s.fit.window.hi_rad_s);
     nlohmann::ordered_json files;
     std::cout << "data: " << s.provenance << "\n";
 
@@ -172,7 +173,7 @@ int main(int argc, char** argv) try {
                  {"temperature_C", "source", "pair", "direction", "maxwell_stiffness_N_per_m",
                   "maxwell_viscosity_N_s_per_m", "kelvin_stiffness_N_per_m",
                   "kelvin_viscosity_N_s_per_m"});
-    files["contact_parameters.csv"] = detail::concat(
+    files["contact_parameters.csv"] = viscodem::detail::concat(
         "contact Burgers parameters from the micro-macro relation (docs/calibration.md); ASSUMED: "
         "bitumen nu = ",
         s.contact.bitumen_poisson_ratio, ", thickness t = ", s.contact.thickness_m,
@@ -206,7 +207,7 @@ int main(int argc, char** argv) try {
                  {"shift", "reference_temperature_C", "glassy_modulus_Pa", "crossover_rad_s",
                   "rheological_index", "activation_energy_J_per_mol", "wlf_c1", "wlf_c2_K",
                   "vft_b_K", "vft_t_inf_C", "rms_log_residual", "points", "chosen"});
-    files["master_models.csv"] = detail::concat(
+    files["master_models.csv"] = viscodem::detail::concat(
         "Christensen-Anderson master model fitted jointly with each shift form at ", Tr,
         " degC; rms_log_residual over ln G' and ln G''; chosen 1 for the "
         "form that reduces the data and predicts");
@@ -218,14 +219,14 @@ int main(int argc, char** argv) try {
                      num(m.rms_log_residual), num(double(m.points)), &m == &master ? "1" : "0"});
         std::cout << "master curve (" << name(m.shift.form) << "): "
                   << (MasterCurveSet::converged(m)
-                          ? detail::concat("rms log residual ", m.rms_log_residual)
+                          ? viscodem::detail::concat("rms log residual ", m.rms_log_residual)
                           : std::string("the fit did not converge"))
                   << (&m == &master ? "  <- used" : "") << "\n";
     }
     CsvWriter sf(dir + "shift_factors.csv", {"temperature_C", "log10_aT_free", "log10_aT_arrhenius",
                                              "log10_aT_wlf", "log10_aT_vft"});
     files["shift_factors.csv"] =
-        detail::concat("reduced frequency = a_T * frequency, reference ", Tr, " degC");
+        viscodem::detail::concat("reduced frequency = a_T * frequency, reference ", Tr, " degC");
     for (std::size_t j = 0; j < data.isotherms.size(); ++j) {
         std::vector<double> row = {data.isotherms[j].temperature_C};
         for (ShiftForm form : all_shift_forms) row.push_back(masters.of(form).shift.log10_aT[j]);
@@ -233,13 +234,13 @@ int main(int argc, char** argv) try {
     }
     CsvWriter mc(dir + "master_curve.csv",
                  {"reduced_frequency_rad_s", "dynamic_modulus_Pa", "phase_angle_deg"});
-    files["master_curve.csv"] = detail::concat("master model with the ", name(master.shift.form),
-                                               " shift, reference ", Tr, " degC");
+    files["master_curve.csv"] = viscodem::detail::concat(
+        "master model with the ", name(master.shift.form), " shift, reference ", Tr, " degC");
     CsvWriter mp(dir + "measured_points.csv",
                  {"temperature_C", "angular_frequency_rad_s", "reduced_frequency_rad_s",
                   "dynamic_modulus_Pa", "phase_angle_deg"});
-    files["measured_points.csv"] =
-        detail::concat("input points, reduced with the ", name(master.shift.form), " shift");
+    files["measured_points.csv"] = viscodem::detail::concat("input points, reduced with the ",
+                                                            name(master.shift.form), " shift");
     double wr_lo = INFINITY, wr_hi = 0.0;
     for (const auto& iso : data.isotherms) {
         const double a = std::pow(10.0, master.shift.log10_at(iso.temperature_C));
@@ -279,7 +280,7 @@ int main(int argc, char** argv) try {
                   "burgers_phase_angle_deg"});
     files["predicted_curves.csv"] = "master model at T and the Burgers unit used at T";
     const std::string band =
-        detail::concat(s.predict_window.lo_rad_s, "-", s.predict_window.hi_rad_s);
+        viscodem::detail::concat(s.predict_window.lo_rad_s, "-", s.predict_window.hi_rad_s);
     nlohmann::ordered_json refused = nlohmann::ordered_json::array();
     for (double T : predict_C) {
         TemperatureBurgers used;
@@ -364,7 +365,7 @@ int main(int argc, char** argv) try {
             const double rms = std::sqrt(log_factor_sq[k] / double(measured.size()));
             // A form whose eta0 overflows or vanishes at a measured temperature has no factor.
             if (!std::isfinite(rms)) {
-                failed.push_back(detail::concat(
+                failed.push_back(viscodem::detail::concat(
                     "viscosity check (", name(closed_forms[k]),
                     "): eta0 is not finite and positive at every measured temperature "
                     "(viscosity_check.csv), so it has no factor"));
@@ -408,8 +409,8 @@ int main(int argc, char** argv) try {
                      " degC. Residual (rms of ln G', ln G'') per shift form:\n\n"
                      "| shift | rms log residual | used |\n|---|---|---|\n";
     for (const MasterCurve& m : masters.fits)
-        md += detail::concat("| ", name(m.shift.form), " | ", m.rms_log_residual, " | ",
-                             &m == &master ? "yes" : "", " |\n");
+        md += viscodem::detail::concat("| ", name(m.shift.form), " | ", m.rms_log_residual, " | ",
+                                       &m == &master ? "yes" : "", " |\n");
     if (!measured.empty()) {
         md += "\n## Zero-shear viscosity against measurements\n\n" +
               std::string(viscosity_provenance) +
@@ -417,9 +418,10 @@ int main(int argc, char** argv) try {
         for (ShiftForm form : closed_forms) {
             const auto& c = viscosity_check[name(form)];
             md += c.contains("typical_factor")
-                      ? detail::concat(name(form), " ", c["typical_factor"].get<double>(), "; ")
-                      : detail::concat(name(form), " FAILED (", c["failed"].get<std::string>(),
-                                       "); ");
+                      ? viscodem::detail::concat(name(form), " ", c["typical_factor"].get<double>(),
+                                                 "; ")
+                      : viscodem::detail::concat(name(form), " FAILED (",
+                                                 c["failed"].get<std::string>(), "); ");
         }
         md += "per point in viscosity_check.csv. A check of the data's shift, not a measurement "
               "of ours.\n";

@@ -217,12 +217,12 @@ std::vector<int> manage(const StudyRun& study, ScheduleFeed& feed, int size, int
                 continue;
             }
             const auto h = held.find(t);
-            missing +=
-                "\n  " + study.label(study.tasks()[t]) +
-                (s.state(t) == Schedule::State::running
-                     ? (h != held.end() ? detail::concat(" (running on rank ", h->second, ")")
-                                        : std::string(" (running on rank 0)"))
-                     : std::string(" (not started)"));
+            missing += "\n  " + study.label(study.tasks()[t]) +
+                       (s.state(t) == Schedule::State::running
+                            ? (h != held.end()
+                                   ? viscodem::detail::concat(" (running on rank ", h->second, ")")
+                                   : std::string(" (running on rank 0)"))
+                            : std::string(" (not started)"));
         }
         std::cerr << "oil_sand_cyclic: rank 0 stopped by signal " << int(stop_signal)
                   << " (mpirun ends every rank when one dies; its message names that one) with "
@@ -265,8 +265,8 @@ std::vector<int> manage(const StudyRun& study, ScheduleFeed& feed, int size, int
                 held[*t] = r;
                 // The task, and how long the ask waited here: the rank tells the cost of
                 // handing out from the time a task was there to take.
-                send(detail::concat(*t, " ",
-                                    std::chrono::duration<double>(Clock::now() - since).count()),
+                send(viscodem::detail::concat(
+                         *t, " ", std::chrono::duration<double>(Clock::now() - since).count()),
                      r, task);
                 asking.pop_front();
                 idle = false;
@@ -288,8 +288,9 @@ std::vector<int> manage(const StudyRun& study, ScheduleFeed& feed, int size, int
                     TaskOutcome o;
                     o.exit_code = 3;
                     o.rank = r;
-                    o.error = detail::concat("rank ", r, " stopped answering (no message for ",
-                                             int(silent), " s) while it ran this task");
+                    o.error =
+                        viscodem::detail::concat("rank ", r, " stopped answering (no message for ",
+                                                 int(silent), " s) while it ran this task");
                     feed.record(it->first, std::move(o));
                     it = held.erase(it);
                 }
@@ -331,8 +332,9 @@ int together(const Session& s, Step&& step) {
     MPI_Allreduce(&mine, &first, 1, MPI_INT, MPI_MIN, MPI_COMM_WORLD);
     if (first == s.size) return 0;
     if (s.rank == first)
-        std::cerr << "oil_sand_cyclic: " << (first ? detail::concat("rank ", first, ": ") : "")
-                  << message << "\n";
+        std::cerr << "oil_sand_cyclic: "
+                  << (first ? viscodem::detail::concat("rank ", first, ": ") : "") << message
+                  << "\n";
     return 1;
 }
 

@@ -91,7 +91,7 @@ inline constexpr std::array<const char*, 6> sample_source_keys{
     "image_png", "labels_png", "meta_json", "pixel_size_m", "psd_csv", "quick"};
 inline constexpr std::array<const char*, 2> sample_source_tables{"micrograph", "psd"};
 
-namespace internal {
+namespace detail {
 /// `top` laid over `base`: its keys replace base's, sub-tables merged key by key. A key moved
 /// in keeps its own line (toml++ copies a key's source, not a value's).
 inline void lay_over(toml::table& base, const toml::table& top) {
@@ -178,7 +178,7 @@ inline std::vector<SampleSpec> read_sweep_samples(Config& cfg, const toml::table
     }
     return out;
 }
-} // namespace internal
+} // namespace detail
 
 inline Study read_study(Config& cfg, const std::filesystem::path& base) {
     Study s;
@@ -191,13 +191,13 @@ inline Study read_study(Config& cfg, const std::filesystem::path& base) {
         std::map<std::string, double> seen;
         for (double x : v) {
             if (!(std::isfinite(x) && x >= lo && x <= hi))
-                throw input_error(detail::concat(cfg.where(), ": ", key, " entries must be in [",
-                                                 lo, ", ", hi, "], got ", x));
+                throw input_error(viscodem::detail::concat(
+                    cfg.where(), ": ", key, " entries must be in [", lo, ", ", hi, "], got ", x));
             const auto [it, fresh] = seen.emplace(tag_of(x), x);
             if (!fresh)
-                throw input_error(detail::concat(cfg.where(), ": ", key, " lists ", it->second,
-                                                 " and ", x, ", which name the same output files (",
-                                                 it->first, ")"));
+                throw input_error(viscodem::detail::concat(
+                    cfg.where(), ": ", key, " lists ", it->second, " and ", x,
+                    ", which name the same output files (", it->first, ")"));
         }
     };
     check_entries("temperatures_C", s.temperatures, -273.15, 1000.0,
@@ -215,14 +215,14 @@ inline Study read_study(Config& cfg, const std::filesystem::path& base) {
     if (cfg.is_array("amplitude_stress_Pa")) {
         s.amplitudes = cfg.get<std::vector<double>>("amplitude_stress_Pa");
         if (s.amplitudes.size() != s.temperatures.size())
-            throw input_error(detail::concat(cfg.where(), ": amplitude_stress_Pa lists ",
-                                             s.amplitudes.size(), " amplitudes for ",
-                                             s.temperatures.size(),
-                                             " temperatures_C: give one number, or one per "
-                                             "temperature"));
+            throw input_error(viscodem::detail::concat(
+                cfg.where(), ": amplitude_stress_Pa lists ", s.amplitudes.size(),
+                " amplitudes for ", s.temperatures.size(),
+                " temperatures_C: give one number, or one per "
+                "temperature"));
         for (double a : s.amplitudes)
             if (!(std::isfinite(a) && a >= 1e-9 && a <= 1e12))
-                throw input_error(detail::concat(
+                throw input_error(viscodem::detail::concat(
                     cfg.where(), ": amplitude_stress_Pa entries must be in [1e-09, 1e+12], got ",
                     a));
         c.amplitude = s.amplitudes.front();
@@ -238,8 +238,8 @@ inline Study read_study(Config& cfg, const std::filesystem::path& base) {
         try {
             c.side_walls = oilsand::parse_side_walls(side);
         } catch (const input_error& e) {
-            throw input_error(
-                detail::concat(cfg.where(), ": ", cfg.path("side_walls"), ": ", e.what()));
+            throw input_error(viscodem::detail::concat(cfg.where(), ": ", cfg.path("side_walls"),
+                                                       ": ", e.what()));
         }
     }
     c.confining_stress = cfg.get_in("confining_stress_Pa", c.confining_stress, 0.0, 1e12);
@@ -260,33 +260,34 @@ inline Study read_study(Config& cfg, const std::filesystem::path& base) {
                  {"temperature_C", "frequency_Hz", "dynamic_modulus_Pa", "phase_angle_deg"})
                 (void)m.values(col);
         } catch (const input_error& e) {
-            throw input_error(detail::concat(cfg.where(), ": measured_csv: ", e.what()));
+            throw input_error(viscodem::detail::concat(cfg.where(), ": measured_csv: ", e.what()));
         }
     }
     c.frequency = s.frequencies.front();
     c.validate();
     Config& sample = cfg.table("sample");
     if (sample.has("temperature_C"))
-        throw input_error(detail::concat(cfg.where(), ": ", sample.path("temperature_C"),
-                                         " is not used by the study: give the temperatures in "
-                                         "temperatures_C"));
+        throw input_error(
+            viscodem::detail::concat(cfg.where(), ": ", sample.path("temperature_C"),
+                                     " is not used by the study: give the temperatures in "
+                                     "temperatures_C"));
     // The [sample] table is the prepared samples' fingerprint: how often a run checkpoints
     // must not make its samples another config's.
     if (sample.has("checkpoint"))
-        throw input_error(detail::concat(cfg.where(), ": ", sample.path("checkpoint"),
-                                         " belongs at the top level: give [checkpoint]"));
+        throw input_error(viscodem::detail::concat(cfg.where(), ": ", sample.path("checkpoint"),
+                                                   " belongs at the top level: give [checkpoint]"));
     if (sample.has("run_guard"))
-        throw input_error(detail::concat(cfg.where(), ": ", sample.path("run_guard"),
-                                         " belongs at the top level: give [run_guard]"));
+        throw input_error(viscodem::detail::concat(cfg.where(), ": ", sample.path("run_guard"),
+                                                   " belongs at the top level: give [run_guard]"));
     s.checkpoint = oilsand::read_checkpoint_options(cfg);
     c.guard = oilsand::read_run_guard(cfg); // the consolidations' too (below)
     s.sweep = cfg.has("samples");
     if (s.sweep) {
-        s.samples = internal::read_sweep_samples(cfg, sample.as_toml(), base);
+        s.samples = detail::read_sweep_samples(cfg, sample.as_toml(), base);
         sample.take_all(); // read through each sample above
     } else {
         s.samples.push_back({"", oilsand::read_run_config(sample, base),
-                             internal::fnv1a_hex(sample.canonical_text())});
+                             detail::fnv1a_hex(sample.canonical_text())});
     }
     for (auto& each : s.samples) each.run.consolidation.guard = c.guard;
     s.sample = s.samples.front().run;
@@ -425,7 +426,7 @@ struct PreparedRecord {
     std::string fractions, calibration;
 };
 
-namespace internal {
+namespace detail {
 /// A CSV line as CsvWriter writes it: 12 significant digits, the sample's name first in a sweep.
 inline std::string csv_line(const std::string& sample, const std::vector<double>& values) {
     std::ostringstream o;
@@ -439,7 +440,7 @@ inline std::string csv_line(const std::string& sample, const std::vector<double>
 inline std::string report_lead(const std::string& sample) {
     return sample.empty() ? std::string() : "| " + sample + " ";
 }
-} // namespace internal
+} // namespace detail
 
 inline std::vector<std::string> summary_columns() {
     return {"temperature_C",
@@ -511,48 +512,48 @@ inline std::vector<std::string> cycles_columns() {
 inline void render_case_csv(const CaseRow& r, int rank, CaseRecord& out) {
     const auto& c = r.result;
     const auto& s = c.summary;
-    out.summary = internal::csv_line(
+    out.summary = detail::csv_line(
         r.sample,
         {r.temperature, c.frequency, s.peak_modulus_detrended.mean, s.peak_phase_deg.mean,
          s.lsq.modulus, s.lsq.phase_deg, s.work.mean, oilsand::mean_dissipated_per_cycle(c),
          double(s.cycles.size()), r.bitumen_area_change_consolidation,
          oilsand::relative_change(c.bitumen_area_start, c.bitumen_area_end)});
-    out.checks = internal::csv_line(r.sample, {r.temperature,
-                                               c.frequency,
-                                               c.mass_scaling,
-                                               c.mass_scaling_max,
-                                               c.platen_mass,
-                                               c.time_step,
-                                               c.dt_over_dt_crit,
-                                               c.load_period_over_natural,
-                                               c.axial_stiffness,
-                                               c.inertia_ratio,
-                                               c.platen_work,
-                                               c.stored_change + c.dissipated,
-                                               c.rescaling_loss,
-                                               c.energy_balance_error,
-                                               double(c.mass_rescalings),
-                                               c.mass_scaling_final,
-                                               c.amplitude,
-                                               s.lsq.strain.amplitude(),
-                                               s.strain_distortion.second,
-                                               s.strain_distortion.third,
-                                               strain_fit_residual(s),
-                                               oilsand::peak_phase_shift_bound_deg(s),
-                                               oilsand::loop_dissipation_mismatch(c),
-                                               double(failed_checks(c).size()),
-                                               double(c.steps),
-                                               c.wall_seconds,
-                                               double(rank)});
+    out.checks = detail::csv_line(r.sample, {r.temperature,
+                                             c.frequency,
+                                             c.mass_scaling,
+                                             c.mass_scaling_max,
+                                             c.platen_mass,
+                                             c.time_step,
+                                             c.dt_over_dt_crit,
+                                             c.load_period_over_natural,
+                                             c.axial_stiffness,
+                                             c.inertia_ratio,
+                                             c.platen_work,
+                                             c.stored_change + c.dissipated,
+                                             c.rescaling_loss,
+                                             c.energy_balance_error,
+                                             double(c.mass_rescalings),
+                                             c.mass_scaling_final,
+                                             c.amplitude,
+                                             s.lsq.strain.amplitude(),
+                                             s.strain_distortion.second,
+                                             s.strain_distortion.third,
+                                             strain_fit_residual(s),
+                                             oilsand::peak_phase_shift_bound_deg(s),
+                                             oilsand::loop_dissipation_mismatch(c),
+                                             double(failed_checks(c).size()),
+                                             double(c.steps),
+                                             c.wall_seconds,
+                                             double(rank)});
     std::vector<double> law{r.temperature, c.frequency};
     for (const auto& e : c.modulus_by_rule) {
         law.push_back(e.real());
         law.push_back(e.imag());
     }
-    out.by_law = internal::csv_line(r.sample, law);
+    out.by_law = detail::csv_line(r.sample, law);
     out.cycles.clear();
     for (const auto& y : s.cycles)
-        out.cycles += internal::csv_line(
+        out.cycles += detail::csv_line(
             r.sample,
             {r.temperature, c.frequency, double(y.index), y.peak.modulus_detrended, y.peak.modulus,
              y.peak.phase_deg, y.lsq.modulus, y.lsq.phase_deg, y.work, y.loop_area,
@@ -571,7 +572,7 @@ inline void write_summary(const std::string& dir, const Study& study,
         out << '\n';
         for (const CaseRecord& r : cases) out << r.*lines;
         out.flush();
-        if (!out) throw input_error(detail::concat("cannot write '", path, "'"));
+        if (!out) throw input_error(viscodem::detail::concat("cannot write '", path, "'"));
     };
     write("summary.csv", summary_columns(), &CaseRecord::summary);
     write("checks.csv", checks_columns(), &CaseRecord::checks);
@@ -655,7 +656,7 @@ inline std::string amplitudes_text(const Study& study) {
 inline PreparedRecord render_prepared(const Study& study, const Prepared& p) {
     PreparedRecord out;
     const auto& m = study.sample.model;
-    const std::string lead = internal::report_lead(p.sample);
+    const std::string lead = detail::report_lead(p.sample);
     std::ostringstream o;
     o.precision(4);
     if (!p.built) {
@@ -706,7 +707,7 @@ inline PreparedRecord render_prepared(const Study& study, const Prepared& p) {
 inline CaseRecord render_case(const CaseRow& r, int rank) {
     CaseRecord out;
     render_case_csv(r, rank, out);
-    const std::string lead = internal::report_lead(r.sample);
+    const std::string lead = detail::report_lead(r.sample);
     const auto& c = r.result;
     const auto& s = c.summary;
     std::ostringstream o;
@@ -748,8 +749,9 @@ inline CaseRecord render_case(const CaseRow& r, int rank) {
       << std::arg(sum) * 180.0 / std::numbers::pi << " | " << std::abs(sum) / s.lsq.modulus
       << " |\n";
     out.report_contacts = o.str();
-    const std::string where = (r.sample.empty() ? std::string() : r.sample + ", ") +
-                              detail::concat(r.temperature, " degC, ", c.frequency, " Hz: ");
+    const std::string where =
+        (r.sample.empty() ? std::string() : r.sample + ", ") +
+        viscodem::detail::concat(r.temperature, " degC, ", c.frequency, " Hz: ");
     for (const std::string& f : failed_checks(c)) out.warnings.push_back(where + f);
     return out;
 }
@@ -783,8 +785,9 @@ inline void write_report(const std::string& path, const Study& study, const Stud
       << " Pa | numerical: a tenth of bitumen's ~2 GPa (ASSUMED, 1-3 GPa of heavy oils and "
          "binders) |\n"
       << "| squeeze films between grains meeting through bitumen | "
-      << (m.films ? detail::concat("on: min gap ", m.film_min_gap, " m, cutoff ",
-                                   m.film_cutoff_ratio, " R*; the fitted shear Burgers element")
+      << (m.films ? viscodem::detail::concat("on: min gap ", m.film_min_gap, " m, cutoff ",
+                                             m.film_cutoff_ratio,
+                                             " R*; the fitted shear Burgers element")
                   : std::string("off"))
       << " | ASSUMED (min gap: roughness of quartz grains) |\n"
       << "| quartz E, Poisson ratio (series spring of bitumen-quartz contacts) | "
@@ -794,7 +797,7 @@ inline void write_report(const std::string& path, const Study& study, const Stud
       << "| quartz friction | " << m.quartz_friction << " | ASSUMED |\n"
       << "| quartz damping ratio | " << m.quartz_damping_ratio << " | ASSUMED |\n"
       << "| wall k_n | "
-      << (m.wall_normal_stiffness > 0.0 ? detail::concat(m.wall_normal_stiffness, " N/m")
+      << (m.wall_normal_stiffness > 0.0 ? viscodem::detail::concat(m.wall_normal_stiffness, " N/m")
                                         : std::string("as quartz"))
       << ", damping ratio " << m.wall_damping_ratio << ", frictionless | "
       << (m.wall_normal_stiffness > 0.0 ? "config" : "ASSUMED") << " |\n"
@@ -806,7 +809,7 @@ inline void write_report(const std::string& path, const Study& study, const Stud
       << " (an isotherm's own fit at "
          "its temperature, between isotherms the master curve with the "
       << (m.shift ? calibrate::name(*m.shift) : "best-fitting closed-form") << " shift, reference "
-      << (m.reference_temperature_C ? detail::concat(*m.reference_temperature_C, " degC")
+      << (m.reference_temperature_C ? viscodem::detail::concat(*m.reference_temperature_C, " degC")
                                     : std::string("the mid-range isotherm"))
       << ", window " << m.window.lo_rad_s << "-" << m.window.hi_rad_s << " rad/s), "
       << (m.burgers_scheme == BurgersScheme::exact ? "exact" : "central") << " Burgers update |\n"
@@ -838,10 +841,10 @@ inline void write_report(const std::string& path, const Study& study, const Stud
       << "| time step safety dt/dt_crit, load period / natural period | "
       << study.cyclic.safety_factor << ", " << study.cyclic.quasi_static_ratio << " | config |\n"
       << "| mass scaling multiplier, platen mass | "
-      << (study.cyclic.mass_scaling > 0.0 ? detail::concat(study.cyclic.mass_scaling)
+      << (study.cyclic.mass_scaling > 0.0 ? viscodem::detail::concat(study.cyclic.mass_scaling)
                                           : std::string("automatic"))
       << ", "
-      << (study.cyclic.platen_mass > 0.0 ? detail::concat(study.cyclic.platen_mass, " kg")
+      << (study.cyclic.platen_mass > 0.0 ? viscodem::detail::concat(study.cyclic.platen_mass, " kg")
                                          : std::string("automatic"))
       << " | config |\n\n";
     o << "## Sample phase fractions\n\nBy area; mass percentages of bitumen and water over "

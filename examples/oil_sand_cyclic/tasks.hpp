@@ -252,7 +252,7 @@ public:
             try {
                 calibrations_[k] = oilsand::calibrate_bitumen(m);
             } catch (const input_error& e) {
-                throw input_error(detail::concat(
+                throw input_error(viscodem::detail::concat(
                     config_path_, ": calibrating the bitumen for temperatures_C entry ",
                     m.temperature_C, ": ", e.what()));
             }
@@ -282,8 +282,8 @@ public:
             o.ok = true;
         } catch (const instability_error& e) {
             o.exit_code = 2;
-            o.error = detail::concat("unstable run stopped: ", e.what(),
-                                     "\n(the files written so far are kept)");
+            o.error = viscodem::detail::concat("unstable run stopped: ", e.what(),
+                                               "\n(the files written so far are kept)");
         } catch (const std::exception& e) {
             o.exit_code = 1;
             o.error = e.what();
@@ -356,8 +356,8 @@ private:
         rc.consolidation.history_csv = dir_ + "consolidation_" + tag_of(s, k) + ".csv";
         const CheckpointOptions checkpoint = checkpoint_for("consolidation_" + tag_of(s, k));
         if (resume_ && std::filesystem::exists(checkpoint.path))
-            say(prefix,
-                detail::concat("prepare ", what, T, " degC: resuming from ", checkpoint.path));
+            say(prefix, viscodem::detail::concat("prepare ", what, T, " degC: resuming from ",
+                                                 checkpoint.path));
         oilsand::OilSandSample sample = oilsand::build_sample(rc);
         p.built = true;
         p.map_fractions = sample.input_fractions;
@@ -374,18 +374,19 @@ private:
             oilsand::consolidate(std::move(sample), rc.model, cal, rc.consolidation, checkpoint);
         save_sample(r.state, file);
         write_prepared(prepared_file(s, k), r, fingerprint(s));
-        say(prefix, detail::concat("prepare ", what, T,
-                                   " degC: ", r.converged ? "consolidated" : "NOT converged",
-                                   " in ", r.steps, " steps, ", r.wall_seconds, " s"));
+        say(prefix, viscodem::detail::concat("prepare ", what, T, " degC: ",
+                                             r.converged ? "consolidated" : "NOT converged", " in ",
+                                             r.steps, " steps, ", r.wall_seconds, " s"));
         // A sample that is not at the consolidation stress would creep into the test.
         if (!r.converged)
-            throw std::runtime_error(detail::concat(
+            throw std::runtime_error(viscodem::detail::concat(
                 "consolidation at ", what, T, " degC did not converge in ", r.steps,
                 " steps (wall stresses ", r.wall_stress.bottom, ", ", r.wall_stress.right, ", ",
                 r.wall_stress.top, ", ", r.wall_stress.left, " Pa against ",
                 rc.consolidation.target_stress, " Pa, box strains creeping ",
                 std::isfinite(r.creep_strain)
-                    ? detail::concat(r.creep_strain, " over the last bitumen relaxation time")
+                    ? viscodem::detail::concat(r.creep_strain,
+                                               " over the last bitumen relaxation time")
                     : std::string("unmeasured: the run was shorter than one bitumen "
                                   "relaxation time"),
                 " against creep_tolerance ", rc.consolidation.creep_tolerance,
@@ -417,8 +418,8 @@ private:
         const CheckpointOptions checkpoint = checkpoint_for("case_" + case_tag);
         const std::string what = study_.sweep ? name(s) + " " : std::string();
         if (resume_ && std::filesystem::exists(checkpoint.path))
-            say(prefix, detail::concat("test ", what, T, " degC ", f, " Hz: resuming from ",
-                                       checkpoint.path));
+            say(prefix, viscodem::detail::concat("test ", what, T, " degC ", f,
+                                                 " Hz: resuming from ", checkpoint.path));
         if (study_.vtk) {
             o.vtk_dir = dir_ + "vtk";
             o.vtk_prefix = case_tag;
@@ -468,7 +469,7 @@ inline Gathered gather(const StudyRun& run, const Schedule& schedule,
         const Task& t = run.tasks()[k];
         const TaskOutcome& o = outcomes[k];
         const std::string where =
-            mpi ? detail::concat("rank ", o.rank, ", ", run.label(t)) : run.label(t);
+            mpi ? viscodem::detail::concat("rank ", o.rank, ", ", run.label(t)) : run.label(t);
         switch (schedule.state(k)) {
         case Schedule::State::done:
             if (t.kind == Task::Kind::prepare)

@@ -132,7 +132,7 @@ struct BurgersFit {
     int best_start = 0;
 };
 
-namespace internal {
+namespace detail {
 
 /// The bounded reparameterisation x -> ln p (per component) and its derivative.
 struct LogBox {
@@ -189,16 +189,16 @@ inline double halton(int n, int k) {
     return r;
 }
 
-} // namespace internal
+} // namespace detail
 
 /// The residual functor for an isotherm restricted to a window (>= 3 points required).
 inline BurgersResiduals residuals_in_window(const Isotherm& iso, const FrequencyWindow& w) {
     w.validate();
     const Isotherm in = select(iso, w);
     if (in.size() < 3)
-        throw input_error(detail::concat("Burgers fit at ", iso.temperature_C, " degC: ", in.size(),
-                                         " point(s) in the window [", w.lo_rad_s, ", ", w.hi_rad_s,
-                                         "] rad/s, at least 3 are needed"));
+        throw input_error(viscodem::detail::concat(
+            "Burgers fit at ", iso.temperature_C, " degC: ", in.size(), " point(s) in the window [",
+            w.lo_rad_s, ", ", w.hi_rad_s, "] rad/s, at least 3 are needed"));
     for (std::size_t i = 0; i < in.size(); ++i) {
         require_positive("angular frequency [rad/s]", in.omega[i]);
         require_positive("storage modulus G' [Pa]", in.storage[i]);
@@ -227,10 +227,10 @@ inline void evaluate_fit(const BurgersResiduals& f, BurgersFit& fit) {
 /// Fits (G1, eta1, G2, eta2) to one isotherm over options.window.
 inline BurgersFit fit_burgers(const Isotherm& iso, const BurgersFitOptions& opt = {}) {
     if (opt.starts < 1)
-        throw input_error(detail::concat("fit starts must be >= 1, got ", opt.starts));
+        throw input_error(viscodem::detail::concat("fit starts must be >= 1, got ", opt.starts));
     if (opt.max_evaluations < 10)
-        throw input_error(
-            detail::concat("fit max evaluations must be >= 10, got ", opt.max_evaluations));
+        throw input_error(viscodem::detail::concat("fit max evaluations must be >= 10, got ",
+                                                   opt.max_evaluations));
     const BurgersResiduals f = residuals_in_window(iso, opt.window);
     const std::size_t n = f.omega.size();
 
@@ -249,11 +249,11 @@ inline BurgersFit fit_burgers(const Isotherm& iso, const BurgersFitOptions& opt 
     require_positive("lower modulus bound [Pa]", b.modulus_min_Pa);
     require_positive("lower viscosity bound [Pa s]", b.viscosity_min_Pa_s);
     if (!(b.modulus_max_Pa > b.modulus_min_Pa) || !(b.viscosity_max_Pa_s > b.viscosity_min_Pa_s))
-        throw input_error(detail::concat("Burgers bounds: upper must exceed lower (moduli [",
-                                         b.modulus_min_Pa, ", ", b.modulus_max_Pa,
-                                         "] Pa, viscosities [", b.viscosity_min_Pa_s, ", ",
-                                         b.viscosity_max_Pa_s, "] Pa s)"));
-    internal::LogBox box;
+        throw input_error(viscodem::detail::concat(
+            "Burgers bounds: upper must exceed lower (moduli [", b.modulus_min_Pa, ", ",
+            b.modulus_max_Pa, "] Pa, viscosities [", b.viscosity_min_Pa_s, ", ",
+            b.viscosity_max_Pa_s, "] Pa s)"));
+    detail::LogBox box;
     box.lo = {std::log(b.modulus_min_Pa), std::log(b.viscosity_min_Pa_s),
               std::log(b.modulus_min_Pa), std::log(b.viscosity_min_Pa_s)};
     box.hi = {std::log(b.modulus_max_Pa), std::log(b.viscosity_max_Pa_s),
@@ -265,17 +265,17 @@ inline BurgersFit fit_burgers(const Isotherm& iso, const BurgersFitOptions& opt 
                                    std::log(10.0 * f.loss.front() / f.omega.front()),
                                    std::log(g_hi), std::log(g_hi / w_mid)};
 
-    internal::BoundedResiduals bf{&f, box};
+    detail::BoundedResiduals bf{&f, box};
     BurgersFit best;
     double best_obj = INFINITY;
     for (int s = 0; s < opt.starts; ++s) {
         // Start 0 is the guess; the others spread +-1 decade around it on a Halton pattern.
         Eigen::Vector4d q = guess;
         for (int k = 0; k < 4 && s > 0; ++k)
-            q[k] += std::log(10.0) * (2.0 * internal::halton(s, k) - 1.0);
+            q[k] += std::log(10.0) * (2.0 * detail::halton(s, k) - 1.0);
         for (int k = 0; k < 4; ++k) q[k] = std::clamp(q[k], box.lo[k], box.hi[k]);
         Eigen::VectorXd x = box.from_log(q);
-        Eigen::LevenbergMarquardt<internal::BoundedResiduals> lm(bf);
+        Eigen::LevenbergMarquardt<detail::BoundedResiduals> lm(bf);
         lm.parameters.maxfev = opt.max_evaluations;
         lm.parameters.xtol = 1e-13;
         lm.parameters.ftol = 1e-15;
@@ -294,8 +294,8 @@ inline BurgersFit fit_burgers(const Isotherm& iso, const BurgersFitOptions& opt 
         }
     }
     if (!std::isfinite(best_obj))
-        throw input_error(detail::concat("Burgers fit at ", iso.temperature_C,
-                                         " degC: no start gave a finite objective"));
+        throw input_error(viscodem::detail::concat("Burgers fit at ", iso.temperature_C,
+                                                   " degC: no start gave a finite objective"));
     best.temperature_C = iso.temperature_C;
     best.window = opt.window;
     best.bounds = b;

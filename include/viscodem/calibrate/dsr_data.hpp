@@ -31,8 +31,9 @@ struct FrequencyWindow {
         require_positive("frequency window lower end [rad/s]", lo_rad_s);
         require_positive("frequency window upper end [rad/s]", hi_rad_s);
         if (!(hi_rad_s > lo_rad_s))
-            throw input_error(detail::concat("frequency window: upper end ", hi_rad_s,
-                                             " rad/s must exceed lower end ", lo_rad_s, " rad/s"));
+            throw input_error(viscodem::detail::concat("frequency window: upper end ", hi_rad_s,
+                                                       " rad/s must exceed lower end ", lo_rad_s,
+                                                       " rad/s"));
     }
 };
 

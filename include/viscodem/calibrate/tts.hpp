@@ -81,7 +81,7 @@ inline const char* name(ShiftForm f) {
 inline ShiftForm parse_shift_form(std::string_view s) {
     for (ShiftForm f : all_shift_forms)
         if (s == name(f)) return f;
-    throw input_error(detail::concat(
+    throw input_error(viscodem::detail::concat(
         "shift form must be \"free\", \"arrhenius\", \"wlf\" or \"vft\", got \"", s, "\""));
 }
 /// A shift choice as configs write it: one form, or "best" (std::nullopt), the closed form whose
@@ -89,7 +89,7 @@ inline ShiftForm parse_shift_form(std::string_view s) {
 inline std::optional<ShiftForm> parse_shift_choice(std::string_view s) {
     if (s == "best") return std::nullopt;
     if (s == "free" || s == "arrhenius" || s == "wlf" || s == "vft") return parse_shift_form(s);
-    throw input_error(detail::concat(
+    throw input_error(viscodem::detail::concat(
         "shift must be \"best\", \"free\", \"arrhenius\", \"wlf\" or \"vft\", got \"", s, "\""));
 }
 
@@ -122,8 +122,8 @@ struct ShiftFactors {
         }
         const auto& T = temperatures_C;
         if (T.empty() || T_C < T.front() - 1e-9 || T_C > T.back() + 1e-9)
-            throw input_error(detail::concat("free shift factors: temperature ", T_C,
-                                             " degC is outside the isotherms' range"));
+            throw input_error(viscodem::detail::concat("free shift factors: temperature ", T_C,
+                                                       " degC is outside the isotherms' range"));
         std::size_t k = 0;
         while (k + 2 < T.size() && T_C > T[k + 1]) ++k;
         if (T.size() == 1) return log10_aT[0];
@@ -154,7 +154,7 @@ struct MasterCurve {
     }
 };
 
-namespace internal {
+namespace detail {
 
 /// Residuals ln(G'_m/G'_i), ln(G''_m/G''_i) of CA + shift, parameters
 ///   [ln G_g, ln w_c, ln R, shift...]:
@@ -250,7 +250,7 @@ inline double fit_lm(MasterResiduals& f, Eigen::VectorXd& p, int* status) {
     return r.squaredNorm();
 }
 
-} // namespace internal
+} // namespace detail
 
 /// The isotherm nearest the middle of the data's temperature range (ties: the colder one): a
 /// reference that keeps the shifts of both ends small.
@@ -285,7 +285,7 @@ inline MasterCurve fit_master_curve(const DsrData& unsorted, ShiftForm form,
             std::abs(isos[ref].temperature_C - reference_temperature_C))
             ref = j;
     if (std::abs(isos[ref].temperature_C - reference_temperature_C) > 1e-9)
-        throw input_error(detail::concat(
+        throw input_error(viscodem::detail::concat(
             "master curve: reference temperature ", reference_temperature_C,
             " degC must be one of the isotherms (nearest: ", isos[ref].temperature_C, " degC)"));
 
@@ -303,7 +303,7 @@ inline MasterCurve fit_master_curve(const DsrData& unsorted, ShiftForm form,
         int n = 0;
         for (std::size_t i = 0; i < B.size(); ++i) {
             const double y = std::log10(std::hypot(B.storage[i], B.loss[i]));
-            const double d = internal::invert_log_modulus(A, y) + s[a] - std::log10(B.omega[i]);
+            const double d = detail::invert_log_modulus(A, y) + s[a] - std::log10(B.omega[i]);
             sum_all += d;
             if (y >= ymin && y <= ymax) sum += d, ++n;
         }
@@ -348,7 +348,7 @@ inline MasterCurve fit_master_curve(const DsrData& unsorted, ShiftForm form,
             wc0 = std::max(wc0, std::log10(isos[j].omega.back()) + s[j] + 1.0);
     }
 
-    internal::MasterResiduals f;
+    detail::MasterResiduals f;
     f.data = &data;
     f.Tr = reference_temperature_C;
     f.ref = ref;
@@ -360,7 +360,7 @@ inline MasterCurve fit_master_curve(const DsrData& unsorted, ShiftForm form,
     for (std::size_t j = 0, k = 3; j < isos.size(); ++j)
         if (j != ref) p[k++] = s[j];
     int status = 0;
-    double chi2 = internal::fit_lm(f, p, &status);
+    double chi2 = detail::fit_lm(f, p, &status);
     MasterCurve m = f.unpack(p);
 
     if (form != ShiftForm::free) {
@@ -402,7 +402,7 @@ inline MasterCurve fit_master_curve(const DsrData& unsorted, ShiftForm form,
                 q[4] = std::log(c2 - f.c2_min()); // T_min - T_inf = C2 - (Tr - T_min)
             }
         }
-        chi2 = internal::fit_lm(f, q, &status);
+        chi2 = detail::fit_lm(f, q, &status);
         m = f.unpack(q);
     }
     m.points = static_cast<std::size_t>(f.n_values / 2);
@@ -419,7 +419,8 @@ struct MasterCurveSet {
     const MasterCurve& of(ShiftForm f) const {
         for (const auto& m : fits)
             if (m.shift.form == f) return m;
-        throw input_error(detail::concat("master curve: no fit with the ", name(f), " shift"));
+        throw input_error(
+            viscodem::detail::concat("master curve: no fit with the ", name(f), " shift"));
     }
     /// The closed form (arrhenius, wlf, vft) with the smallest rms residual; the first listed wins
     /// a tie within 1e-9 relative, so WLF and VFT, which coincide, do not flip with round-off.
@@ -439,10 +440,10 @@ struct MasterCurveSet {
         if (!choice) return best_closed_form();
         const MasterCurve& m = of(*choice);
         if (!converged(m))
-            throw result_error(detail::concat("master curve with the ", name(*choice),
-                                              " shift: the fit did not converge (rms log "
-                                              "residual ",
-                                              m.rms_log_residual, ")"));
+            throw result_error(viscodem::detail::concat("master curve with the ", name(*choice),
+                                                        " shift: the fit did not converge (rms log "
+                                                        "residual ",
+                                                        m.rms_log_residual, ")"));
         return m;
     }
     /// The fit came to a finite residual and finite model parameters.
@@ -470,10 +471,11 @@ inline Isotherm master_isotherm(const MasterCurve& m, double T_C, const Frequenc
     w.validate();
     if (points_per_decade < 1)
         throw input_error(
-            detail::concat("points per decade must be >= 1, got ", points_per_decade));
+            viscodem::detail::concat("points per decade must be >= 1, got ", points_per_decade));
     if (!(T_C >= m.min_temperature_C - 1e-9 && T_C <= m.max_temperature_C + 1e-9))
-        throw input_error(detail::concat("temperature ", T_C, " degC is outside the data's range [",
-                                         m.min_temperature_C, ", ", m.max_temperature_C, "] degC"));
+        throw input_error(
+            viscodem::detail::concat("temperature ", T_C, " degC is outside the data's range [",
+                                     m.min_temperature_C, ", ", m.max_temperature_C, "] degC"));
     const double decades = std::log10(w.hi_rad_s / w.lo_rad_s);
     const int n = std::max(3, static_cast<int>(std::ceil(decades * points_per_decade)) + 1);
     Isotherm iso;
@@ -527,9 +529,9 @@ inline TemperatureBurgers burgers_for_temperature(const DsrData& data, const Mas
     require_finite("temperature [degC]", T_C);
     require(!data.isotherms.empty(), "Burgers parameters: no isotherms");
     if (!(T_C >= data.min_temperature_C() - 1e-9 && T_C <= data.max_temperature_C() + 1e-9))
-        throw input_error(detail::concat("temperature ", T_C, " degC is outside the data's range [",
-                                         data.min_temperature_C(), ", ", data.max_temperature_C(),
-                                         "] degC"));
+        throw input_error(viscodem::detail::concat(
+            "temperature ", T_C, " degC is outside the data's range [", data.min_temperature_C(),
+            ", ", data.max_temperature_C(), "] degC"));
     TemperatureBurgers out;
     out.temperature_C = T_C;
     const Isotherm& near = data.nearest(T_C);

@@ -36,7 +36,7 @@
 // loses the whole lens (share = 1, the default). Then sum_p S_p is the area the material lost,
 // exactly for pairwise overlaps.
 //
-// B_p is a disc's shared area as built (oilsand::internal::set_as_built_references); a pebble
+// B_p is a disc's shared area as built (oilsand::detail::set_as_built_references); a pebble
 // with no budget (< 0: quartz, or a disc never given one) adds nothing. Contacts that form or
 // break change S_p continuously (a contact enters and leaves at overlap 0), so the budget is a
 // property of the disc, not of its contacts.

@@ -25,9 +25,10 @@ inline DsrData read_dsr_csv(const std::string& path) {
     const std::size_t cw = t.column("angular_frequency_rad_s");
     const std::size_t cs = t.column("storage_modulus_Pa");
     const std::size_t cl = t.column("loss_modulus_Pa");
-    if (t.rows() == 0) throw input_error(detail::concat(path, ": no data rows"));
+    if (t.rows() == 0) throw input_error(viscodem::detail::concat(path, ": no data rows"));
     auto where = [&](std::size_t r, std::size_t c) {
-        return detail::concat(path, ": line ", t.line_of(r), ", column '", t.names()[c], "'");
+        return viscodem::detail::concat(path, ": line ", t.line_of(r), ", column '", t.names()[c],
+                                        "'");
     };
 
     struct Block {
@@ -38,15 +39,16 @@ inline DsrData read_dsr_csv(const std::string& path) {
     for (std::size_t r = 0; r < t.rows(); ++r) {
         const double T = t.at(r, cT);
         if (T <= -273.15)
-            throw input_error(
-                detail::concat(where(r, cT), ": temperature ", T, " degC is not above 0 K"));
+            throw input_error(viscodem::detail::concat(where(r, cT), ": temperature ", T,
+                                                       " degC is not above 0 K"));
         for (std::size_t c : {cw, cs, cl})
             if (!(t.at(r, c) > 0.0))
-                throw input_error(detail::concat(where(r, c), ": must be > 0, got ", t.at(r, c)));
+                throw input_error(
+                    viscodem::detail::concat(where(r, c), ": must be > 0, got ", t.at(r, c)));
         if (blocks.empty() || blocks.back().T != T) {
             for (const Block& b : blocks)
                 if (b.T == T)
-                    throw input_error(detail::concat(
+                    throw input_error(viscodem::detail::concat(
                         where(r, cT), ": temperature ", T, " degC appears again (its rows were at ",
                         "lines ", t.line_of(b.rows.front()), "-", t.line_of(b.rows.back()),
                         "); duplicate isotherms are not merged"));
@@ -56,12 +58,12 @@ inline DsrData read_dsr_csv(const std::string& path) {
         if (b.rows.size() >= 1) {
             const double prev = t.at(b.rows.back(), cw), w = t.at(r, cw);
             if (w == prev)
-                throw input_error(detail::concat(where(r, cw), ": frequency ", w,
-                                                 " rad/s repeats at ", T, " degC"));
+                throw input_error(viscodem::detail::concat(where(r, cw), ": frequency ", w,
+                                                           " rad/s repeats at ", T, " degC"));
             if (b.rows.size() >= 2) {
                 const bool rising = t.at(b.rows[1], cw) > t.at(b.rows[0], cw);
                 if ((w > prev) != rising)
-                    throw input_error(detail::concat(
+                    throw input_error(viscodem::detail::concat(
                         where(r, cw), ": frequency ", w, " rad/s after ", prev, " rad/s at ", T,
                         " degC: the column must be monotone within an isotherm (it was ",
                         rising ? "rising" : "falling", ")"));
@@ -77,9 +79,9 @@ inline DsrData read_dsr_csv(const std::string& path) {
             std::string lines;
             for (std::size_t r : b.rows)
                 lines += (lines.empty() ? "" : ", ") + std::to_string(t.line_of(r));
-            throw input_error(detail::concat(path, ": temperature ", b.T, " degC has ",
-                                             b.rows.size(), " point(s) (line ", lines,
-                                             "), at least 3 are needed for a Burgers fit"));
+            throw input_error(viscodem::detail::concat(
+                path, ": temperature ", b.T, " degC has ", b.rows.size(), " point(s) (line ", lines,
+                "), at least 3 are needed for a Burgers fit"));
         }
         if (t.at(b.rows[1], cw) < t.at(b.rows[0], cw)) std::reverse(b.rows.begin(), b.rows.end());
         Isotherm iso;
@@ -105,17 +107,18 @@ inline std::vector<ViscosityPoint> read_viscosity_csv(const std::string& path,
     const std::size_t cT = t.column("temperature_C"), cv = t.column("viscosity_Pa_s");
     const bool has_sample = !sample_column.empty();
     const std::size_t cs = has_sample ? t.column(sample_column) : 0;
-    if (t.rows() == 0) throw input_error(detail::concat(path, ": no data rows"));
+    if (t.rows() == 0) throw input_error(viscodem::detail::concat(path, ": no data rows"));
     std::vector<ViscosityPoint> out;
     for (std::size_t r = 0; r < t.rows(); ++r) {
         const double T = t.at(r, cT), eta = t.at(r, cv);
         if (T <= -273.15)
-            throw input_error(detail::concat(path, ": line ", t.line_of(r),
-                                             ", column 'temperature_C': temperature ", T,
-                                             " degC is not above 0 K"));
+            throw input_error(viscodem::detail::concat(path, ": line ", t.line_of(r),
+                                                       ", column 'temperature_C': temperature ", T,
+                                                       " degC is not above 0 K"));
         if (!(eta > 0.0))
-            throw input_error(detail::concat(path, ": line ", t.line_of(r),
-                                             ", column 'viscosity_Pa_s': must be > 0, got ", eta));
+            throw input_error(
+                viscodem::detail::concat(path, ": line ", t.line_of(r),
+                                         ", column 'viscosity_Pa_s': must be > 0, got ", eta));
         out.push_back({has_sample ? t.at(r, cs) : 0.0, T, eta});
     }
     return out;

@@ -157,7 +157,7 @@ struct Summary {
     Distortion strain_distortion;      ///< over the same cycles
 };
 
-namespace internal {
+namespace detail {
 
 inline double wrap_deg(double d) {
     d = std::fmod(d, 360.0);
@@ -176,24 +176,25 @@ inline void validate_signals(std::span<const double> time,
     require_finite("dynamic start_time [s]", start_time);
     for (std::size_t k = 0; k < signals.size(); ++k)
         if (signals[k].size() != time.size())
-            throw input_error(detail::concat("dynamic ", names[k], " has ", signals[k].size(),
-                                             " samples but time has ", time.size()));
+            throw input_error(viscodem::detail::concat("dynamic ", names[k], " has ",
+                                                       signals[k].size(), " samples but time has ",
+                                                       time.size()));
     if (time.size() < 2)
-        throw input_error(detail::concat("dynamic time has ", time.size(),
-                                         " samples; at least two cycles are needed"));
+        throw input_error(viscodem::detail::concat("dynamic time has ", time.size(),
+                                                   " samples; at least two cycles are needed"));
     const auto finite = [](std::string_view name, std::span<const double> v) {
         for (std::size_t i = 0; i < v.size(); ++i)
             if (!std::isfinite(v[i]))
-                throw input_error(
-                    detail::concat("dynamic ", name, "[", i, "] must be finite, got ", v[i]));
+                throw input_error(viscodem::detail::concat("dynamic ", name, "[", i,
+                                                           "] must be finite, got ", v[i]));
     };
     finite("time", time);
     for (std::size_t k = 0; k < signals.size(); ++k) finite(names[k], signals[k]);
     for (std::size_t i = 1; i < time.size(); ++i)
         if (!(time[i] > time[i - 1]))
-            throw input_error(detail::concat("dynamic time must increase strictly: time[", i,
-                                             "] = ", time[i], " <= time[", i - 1,
-                                             "] = ", time[i - 1]));
+            throw input_error(viscodem::detail::concat("dynamic time must increase strictly: time[",
+                                                       i, "] = ", time[i], " <= time[", i - 1,
+                                                       "] = ", time[i - 1]));
 }
 
 /// validate_signals for a stress and a strain.
@@ -443,7 +444,7 @@ inline Spread spread(const std::vector<CycleMeasures>& c, std::size_t skip,
     return s;
 }
 
-} // namespace internal
+} // namespace detail
 
 /// Round-off tolerance on times: 1e-6 of the mean sample spacing.
 inline double time_tolerance(std::span<const double> time) {
@@ -456,11 +457,12 @@ inline double time_tolerance(std::span<const double> time) {
 /// its first sample.
 inline std::size_t complete_cycles(std::span<const double> time, std::span<const double> stress,
                                    std::span<const double> strain, const Options& o) {
-    internal::validate_record(time, stress, strain, o.frequency, o.start_time);
+    detail::validate_record(time, stress, strain, o.frequency, o.start_time);
     const double tol = time_tolerance(time);
     if (o.start_time < time.front() - tol)
-        throw input_error(detail::concat("dynamic start_time [s] = ", o.start_time,
-                                         " is before the first sample at ", time.front(), " s"));
+        throw input_error(viscodem::detail::concat("dynamic start_time [s] = ", o.start_time,
+                                                   " is before the first sample at ", time.front(),
+                                                   " s"));
     const double span_cycles = (time.back() + tol - o.start_time) * o.frequency;
     auto n = std::size_t(std::max(0.0, std::floor(span_cycles)));
     // floor of a product can be one off either way; settle it on the times themselves.
@@ -469,19 +471,20 @@ inline std::size_t complete_cycles(std::span<const double> time, std::span<const
     return n;
 }
 
-namespace internal {
+namespace detail {
 /// The samples of [t_begin, t_end) for a fit: a window that is not empty and holds at least 4.
 inline Window fit_samples(std::span<const double> time, double t_begin, double t_end) {
     if (!(t_end > t_begin))
-        throw input_error(detail::concat("dynamic fit window [", t_begin, ", ", t_end,
-                                         ") s is empty: t_end must exceed t_begin"));
+        throw input_error(viscodem::detail::concat("dynamic fit window [", t_begin, ", ", t_end,
+                                                   ") s is empty: t_end must exceed t_begin"));
     const auto w = window(time, t_begin, t_end, time_tolerance(time));
     if (w.end - w.begin < 4)
-        throw input_error(detail::concat("dynamic fit window [", t_begin, ", ", t_end, ") s holds ",
-                                         w.end - w.begin, " samples; at least 4 are needed"));
+        throw input_error(viscodem::detail::concat("dynamic fit window [", t_begin, ", ", t_end,
+                                                   ") s holds ", w.end - w.begin,
+                                                   " samples; at least 4 are needed"));
     return w;
 }
-} // namespace internal
+} // namespace detail
 
 /// Least squares sinusoid with drift, fitted to stress and strain on [t_begin, t_end) (samples
 /// with t_begin <= t < t_end); the phase reference is t0 = o.start_time. Whole cycles make the
@@ -489,9 +492,9 @@ inline Window fit_samples(std::span<const double> time, double t_begin, double t
 inline HarmonicEstimate fit_harmonic(std::span<const double> time, std::span<const double> stress,
                                      std::span<const double> strain, const Options& o,
                                      double t_begin, double t_end) {
-    internal::validate_record(time, stress, strain, o.frequency, o.start_time);
-    return internal::fit_window(time, stress, strain, o.frequency, o.start_time,
-                                internal::fit_samples(time, t_begin, t_end));
+    detail::validate_record(time, stress, strain, o.frequency, o.start_time);
+    return detail::fit_window(time, stress, strain, o.frequency, o.start_time,
+                              detail::fit_samples(time, t_begin, t_end));
 }
 
 /// The same sinusoid with drift fitted to each of several signals recorded at the same times
@@ -502,13 +505,14 @@ inline std::vector<SinusoidFit> fit_sinusoids(std::span<const double> time,
                                               const Options& o, double t_begin, double t_end) {
     std::vector<std::span<const double>> views(signals.begin(), signals.end());
     std::vector<std::string> names;
-    for (std::size_t k = 0; k < signals.size(); ++k) names.push_back(detail::concat("signal ", k));
-    internal::validate_signals(time, views, names, o.frequency, o.start_time);
-    return internal::fit_columns(time, views, o.frequency, o.start_time,
-                                 internal::fit_samples(time, t_begin, t_end));
+    for (std::size_t k = 0; k < signals.size(); ++k)
+        names.push_back(viscodem::detail::concat("signal ", k));
+    detail::validate_signals(time, views, names, o.frequency, o.start_time);
+    return detail::fit_columns(time, views, o.frequency, o.start_time,
+                               detail::fit_samples(time, t_begin, t_end));
 }
 
-namespace internal {
+namespace detail {
 
 /// Peak method, per-cycle fit, loop area and strain increment of cycle k (complete, record
 /// validated: analyse calls it).
@@ -577,7 +581,7 @@ inline CycleMeasures measure_cycle(std::span<const double> time, std::span<const
     return c;
 }
 
-} // namespace internal
+} // namespace detail
 
 /// All of it for one loading case. input_error for: sizes that differ, a non-finite value, time
 /// not strictly increasing, f <= 0, start_time before the record, fewer than 2 complete cycles,
@@ -585,18 +589,19 @@ inline CycleMeasures measure_cycle(std::span<const double> time, std::span<const
 /// peak_half_window outside [0, 0.25].
 inline Summary analyse(std::span<const double> time, std::span<const double> stress,
                        std::span<const double> strain, const Options& o) {
-    require(o.peak_half_window >= 0.0 && o.peak_half_window <= 0.25,
-            detail::concat("dynamic peak_half_window must be in [0, 0.25] of a period, got ",
-                           o.peak_half_window));
+    require(
+        o.peak_half_window >= 0.0 && o.peak_half_window <= 0.25,
+        viscodem::detail::concat("dynamic peak_half_window must be in [0, 0.25] of a period, got ",
+                                 o.peak_half_window));
     const std::size_t n = complete_cycles(time, stress, strain, o);
     if (n < 2)
-        throw input_error(detail::concat("dynamic record holds ", n,
-                                         " complete cycles; at least 2 are needed (time from ",
-                                         time.front(), " to ", time.back(), " s, start_time ",
-                                         o.start_time, " s, frequency ", o.frequency, " Hz)"));
+        throw input_error(viscodem::detail::concat(
+            "dynamic record holds ", n, " complete cycles; at least 2 are needed (time from ",
+            time.front(), " to ", time.back(), " s, start_time ", o.start_time, " s, frequency ",
+            o.frequency, " Hz)"));
     if (o.skip >= n)
-        throw input_error(detail::concat("dynamic skip = ", o.skip, " cycles leaves none of the ",
-                                         n, " complete cycles"));
+        throw input_error(viscodem::detail::concat(
+            "dynamic skip = ", o.skip, " cycles leaves none of the ", n, " complete cycles"));
     Summary s;
     s.frequency = o.frequency;
     s.start_time = o.start_time;
@@ -606,36 +611,35 @@ inline Summary analyse(std::span<const double> time, std::span<const double> str
     for (std::size_t k = 0; k < n; ++k) {
         const double t_start = o.start_time + double(k) / o.frequency;
         const auto w =
-            internal::window(time, t_start, o.start_time + double(k + 1) / o.frequency, tol);
+            detail::window(time, t_start, o.start_time + double(k + 1) / o.frequency, tol);
         // Fewer samples and the three-point peak, the trapezoids and the per-cycle fit lose
         // their meaning; docs/numerics.md asks for >= 100.
         if (w.end - w.begin < 20)
-            throw input_error(detail::concat("dynamic cycle ", k, " (from ", t_start, " s) has ",
-                                             w.end - w.begin,
-                                             " samples; at least 20 per cycle are needed"));
-        s.cycles.push_back(internal::measure_cycle(time, stress, strain, o, k));
+            throw input_error(viscodem::detail::concat(
+                "dynamic cycle ", k, " (from ", t_start, " s) has ", w.end - w.begin,
+                " samples; at least 20 per cycle are needed"));
+        s.cycles.push_back(detail::measure_cycle(time, stress, strain, o, k));
     }
     const auto& c = s.cycles;
     const std::size_t sk = o.skip;
-    s.peak_modulus = internal::spread(c, sk, [](const CycleMeasures& m) { return m.peak.modulus; });
+    s.peak_modulus = detail::spread(c, sk, [](const CycleMeasures& m) { return m.peak.modulus; });
     s.peak_modulus_detrended =
-        internal::spread(c, sk, [](const CycleMeasures& m) { return m.peak.modulus_detrended; });
+        detail::spread(c, sk, [](const CycleMeasures& m) { return m.peak.modulus_detrended; });
     s.peak_phase_deg =
-        internal::spread(c, sk, [](const CycleMeasures& m) { return m.peak.phase_deg; });
+        detail::spread(c, sk, [](const CycleMeasures& m) { return m.peak.phase_deg; });
     s.cycle_lsq_modulus =
-        internal::spread(c, sk, [](const CycleMeasures& m) { return m.lsq.modulus; });
+        detail::spread(c, sk, [](const CycleMeasures& m) { return m.lsq.modulus; });
     s.cycle_lsq_phase_deg =
-        internal::spread(c, sk, [](const CycleMeasures& m) { return m.lsq.phase_deg; });
-    s.work = internal::spread(c, sk, [](const CycleMeasures& m) { return m.work; });
-    s.loop_area = internal::spread(c, sk, [](const CycleMeasures& m) { return m.loop_area; });
-    s.loop_area_lve =
-        internal::spread(c, sk, [](const CycleMeasures& m) { return m.loop_area_lve; });
+        detail::spread(c, sk, [](const CycleMeasures& m) { return m.lsq.phase_deg; });
+    s.work = detail::spread(c, sk, [](const CycleMeasures& m) { return m.work; });
+    s.loop_area = detail::spread(c, sk, [](const CycleMeasures& m) { return m.loop_area; });
+    s.loop_area_lve = detail::spread(c, sk, [](const CycleMeasures& m) { return m.loop_area_lve; });
     s.strain_increment =
-        internal::spread(c, sk, [](const CycleMeasures& m) { return m.strain_increment; });
-    const auto w = internal::window(time, c[sk].t_start, c.back().t_end, tol);
-    s.lsq = internal::fit_window(time, stress, strain, o.frequency, o.start_time, w);
+        detail::spread(c, sk, [](const CycleMeasures& m) { return m.strain_increment; });
+    const auto w = detail::window(time, c[sk].t_start, c.back().t_end, tol);
+    s.lsq = detail::fit_window(time, stress, strain, o.frequency, o.start_time, w);
     std::tie(s.stress_distortion, s.strain_distortion) =
-        internal::fit_distortion(time, stress, strain, o.frequency, o.start_time, w);
+        detail::fit_distortion(time, stress, strain, o.frequency, o.start_time, w);
     // Without a response at the loading frequency there is no |E*| and no phase: a failure, not
     // a modulus of inf or a phase of 0.
     // A fundamental at round-off level of the signal itself is none either (a strain that only
@@ -645,7 +649,7 @@ inline Summary analyse(std::span<const double> time, std::span<const double> str
         double size = 0.0;
         for (std::size_t i = w.begin; i < w.end; ++i) size = std::fmax(size, std::fabs(y[i]));
         if (!(fit.amplitude() > 1e-9 * size) || !std::isfinite(fit.amplitude()))
-            throw result_error(detail::concat(
+            throw result_error(viscodem::detail::concat(
                 "dynamic: the ", signal, " has amplitude ", fit.amplitude(), " at ", o.frequency,
                 " Hz over the measured cycles (its largest value there ", size,
                 "): no response at the loading frequency, no modulus or phase angle to report"));

@@ -25,7 +25,7 @@ struct StressTensor {
     }
 };
 
-namespace internal {
+namespace detail {
 /// Adds contact c's force times its body branch (the Love-Weber sum, before the volume).
 template <class Contact>
 void add_love_weber(StressTensor& s, const Contact& c) {
@@ -42,7 +42,7 @@ inline void divide_by_volume(StressTensor& s, double area, double thickness) {
     s.yx *= scale;
     s.yy *= scale;
 }
-} // namespace internal
+} // namespace detail
 
 /// Love-Weber average over every active contact of `sim` (pairs: branch between the two bodies'
 /// centroids; walls: the body's half only, centroid to contact point), divided by area *
@@ -52,8 +52,8 @@ template <class Sim>
 StressTensor contact_stress(const Sim& sim, double area) {
     require_positive("contact_stress area [m^2]", area);
     StressTensor s;
-    sim.for_each_contact([&](const auto& c) { internal::add_love_weber(s, c); });
-    internal::divide_by_volume(s, area, sim.assembly().thickness);
+    sim.for_each_contact([&](const auto& c) { detail::add_love_weber(s, c); });
+    detail::divide_by_volume(s, area, sim.assembly().thickness);
     return s;
 }
 
@@ -64,8 +64,8 @@ template <class Sim>
 std::array<StressTensor, Sim::rule_count> contact_stress_by_rule(const Sim& sim, double area) {
     require_positive("contact_stress_by_rule area [m^2]", area);
     std::array<StressTensor, Sim::rule_count> s{};
-    sim.for_each_contact([&](const auto& c) { internal::add_love_weber(s[c.rule], c); });
-    for (StressTensor& r : s) internal::divide_by_volume(r, area, sim.assembly().thickness);
+    sim.for_each_contact([&](const auto& c) { detail::add_love_weber(s[c.rule], c); });
+    for (StressTensor& r : s) detail::divide_by_volume(r, area, sim.assembly().thickness);
     return s;
 }
 

@@ -120,24 +120,24 @@ struct ConsolidationOptions {
 
     void validate() const {
         require_positive("consolidation target_stress_Pa", target_stress);
-        require(
-            safety_factor > 0.0 && safety_factor <= 1.0,
-            detail::concat("consolidation safety_factor must be in (0, 1], got ", safety_factor));
+        require(safety_factor > 0.0 && safety_factor <= 1.0,
+                viscodem::detail::concat("consolidation safety_factor must be in (0, 1], got ",
+                                         safety_factor));
         require_in_range("consolidation local_damping", local_damping, 0.0, 1.0);
         require_positive("consolidation max_velocity_m_per_s", max_velocity);
         require_positive("consolidation tolerance", tolerance);
         require_positive("consolidation kinetic_ratio", kinetic_ratio);
         require(max_steps > 0, "consolidation max_steps must be > 0");
         require_non_negative("consolidation platen_mass_kg", platen_mass);
-        require(
-            platen_damping >= 0.0 && platen_damping < 1.0,
-            detail::concat("consolidation platen_damping must be in [0, 1), got ", platen_damping));
+        require(platen_damping >= 0.0 && platen_damping < 1.0,
+                viscodem::detail::concat("consolidation platen_damping must be in [0, 1), got ",
+                                         platen_damping));
         require_non_negative("consolidation relaxation_times", relaxation_times);
         require_non_negative("consolidation creep_tolerance", creep_tolerance);
         require(relaxation_steps > 0, "consolidation relaxation_steps must be > 0");
-        require(
-            max_mass_scaling >= 1.0,
-            detail::concat("consolidation max_mass_scaling must be >= 1, got ", max_mass_scaling));
+        require(max_mass_scaling >= 1.0,
+                viscodem::detail::concat("consolidation max_mass_scaling must be >= 1, got ",
+                                         max_mass_scaling));
         require(blow_up_factor > 1.0, "consolidation blow_up_factor must be > 1");
         require(history_every > 0, "consolidation history_every must be > 0");
     }
@@ -175,7 +175,7 @@ struct ConsolidationResult {
     double wall_seconds = 0.0;
 };
 
-namespace internal {
+namespace detail {
 template <class F>
 void for_each_rule_index(F&& f) {
     [&]<std::size_t... R>(std::index_sequence<R...>) {
@@ -294,7 +294,7 @@ AsBuiltReferences set_as_built_references(Sim& sim) {
     sim.restore(sim.checkpoint());
     return n;
 }
-} // namespace internal
+} // namespace detail
 
 /// Area [m^2] covered by bitumen discs and by no quartz pebble (dry or wet): the room the
 /// bitumen takes, its overlaps with itself and with the grains left out. Counted on a grid of a
@@ -332,7 +332,7 @@ std::array<std::size_t, rule::count> contacts_by_rule(const Sim& sim) {
     return n;
 }
 
-namespace internal {
+namespace detail {
 inline void multiply_masses(Assembly& a, double f) {
     for (std::size_t b = 0; b < a.body_count(); ++b) {
         a.body_mass[b] *= f;
@@ -537,7 +537,7 @@ void run_consolidation(Sim& sim, const ConsolidationOptions& o, ConsolidationRes
     out.contact_stress_tensor = contact_stress(sim, out.box.area());
     out.contacts_by_rule = contacts_by_rule(sim);
 }
-} // namespace internal
+} // namespace detail
 
 /// Consolidates `sample` (see the header comment); throws instability_error on a blow-up.
 /// `checkpoint`: checkpoints of the run (path empty: none); with resume, the run goes on from
@@ -551,7 +551,7 @@ inline ConsolidationResult consolidate(OilSandSample sample, const OilSandParame
     const auto t0 = std::chrono::steady_clock::now();
     ConsolidationResult out;
     out.bitumen_area_built = bitumen_area(sample.assembly);
-    std::tie(out.shrunk_pebbles, out.largest_shrink) = internal::clean_overlaps(sample);
+    std::tie(out.shrunk_pebbles, out.largest_shrink) = detail::clean_overlaps(sample);
     Assembly a = std::move(sample.assembly);
     a.walls.clear();
     a.add_box_walls(sample.lower, sample.upper);
@@ -589,7 +589,7 @@ inline ConsolidationResult consolidate(OilSandSample sample, const OilSandParame
             std::clamp((want / dt_true) * (want / dt_true), 1.0, o.max_mass_scaling);
     }
     const std::vector<double> true_mass = a.body_mass, true_inertia = a.body_inertia;
-    internal::multiply_masses(a, out.mass_scaling_max);
+    detail::multiply_masses(a, out.mass_scaling_max);
     out.time_step = dt_true * std::sqrt(out.mass_scaling_max);
 
     const Settings settings{
@@ -597,7 +597,7 @@ inline ConsolidationResult consolidate(OilSandSample sample, const OilSandParame
     // The wall velocity cap keeps its impact stress (~ v sqrt(k m)) under density scaling.
     const double cap = o.max_velocity / std::sqrt(out.mass_scaling_max);
     const auto finish = [&](auto& sim) {
-        internal::run_consolidation(sim, o, out, checkpoint);
+        detail::run_consolidation(sim, o, out, checkpoint);
         // True masses back; the test stage's step from them.
         Assembly& as = sim.assembly();
         for (std::size_t b = 0; b < as.body_count(); ++b) {

@@ -61,7 +61,8 @@ enum class SideWalls {
 inline SideWalls parse_side_walls(const std::string& s) {
     if (s == "fixed") return SideWalls::fixed;
     if (s == "servo") return SideWalls::servo;
-    throw input_error(detail::concat("side_walls must be \"fixed\" or \"servo\", got \"", s, "\""));
+    throw input_error(
+        viscodem::detail::concat("side_walls must be \"fixed\" or \"servo\", got \"", s, "\""));
 }
 
 struct CyclicOptions {
@@ -101,21 +102,22 @@ struct CyclicOptions {
         require_non_negative("confining_stress_Pa", confining_stress);
         require(side_walls != SideWalls::servo || confining_stress > 0.0 || seating_stress > 0.0,
                 "side_walls = \"servo\" needs a confining (or seating) stress above 0");
-        require(cycles >= 2, detail::concat("cycles must be >= 2, got ", cycles));
-        require(skip_cycles < cycles,
-                detail::concat("skip_cycles must be < cycles (", cycles, "), got ", skip_cycles));
-        require(samples_per_cycle >= 20,
-                detail::concat("samples_per_cycle must be >= 20, got ", samples_per_cycle));
+        require(cycles >= 2, viscodem::detail::concat("cycles must be >= 2, got ", cycles));
+        require(skip_cycles < cycles, viscodem::detail::concat("skip_cycles must be < cycles (",
+                                                               cycles, "), got ", skip_cycles));
+        require(
+            samples_per_cycle >= 20,
+            viscodem::detail::concat("samples_per_cycle must be >= 20, got ", samples_per_cycle));
         require(peak_half_window >= 0.0 && peak_half_window <= 0.25,
-                detail::concat("peak_half_window_periods must be in [0, 0.25], got ",
-                               peak_half_window));
+                viscodem::detail::concat("peak_half_window_periods must be in [0, 0.25], got ",
+                                         peak_half_window));
         require_positive("quasi_static_ratio", quasi_static_ratio);
         require(safety_factor > 0.0 && safety_factor <= 1.0,
-                detail::concat("safety_factor must be in (0, 1], got ", safety_factor));
+                viscodem::detail::concat("safety_factor must be in (0, 1], got ", safety_factor));
         require_non_negative("mass_scaling", mass_scaling);
         require_non_negative("platen_mass_kg", platen_mass);
         require(max_strain > 0.0 && max_strain <= 1.0,
-                detail::concat("max_strain must be in (0, 1], got ", max_strain));
+                viscodem::detail::concat("max_strain must be in (0, 1], got ", max_strain));
     }
 };
 
@@ -154,7 +156,7 @@ struct CyclicCase {
     double bitumen_area_start = 0.0, bitumen_area_end = 0.0;
 };
 
-namespace internal {
+namespace detail {
 /// What the sampling loop of a case carries from step to step beside the simulation: in each
 /// checkpoint, so that a resumed case samples, stops and writes as the uninterrupted one.
 struct CyclicProgress {
@@ -267,7 +269,7 @@ double axial_network_stiffness(const Sim& sim, const LawParameters& laws, double
     });
 }
 
-} // namespace internal
+} // namespace detail
 
 /// Runs one frequency on a copy of the prepared (consolidated) state. `checkpoint`: checkpoints
 /// of the case (path empty: none); with resume, the case goes on from the checkpoint where there
@@ -305,8 +307,8 @@ inline CyclicCase run_cyclic_case(const SampleData& prepared, const LawParameter
         // the shorter of the two.
         dt_body = probe.body_critical_time_steps();
         restore(probe, prepared);
-        stiffness = internal::axial_network_stiffness(probe, laws,
-                                                      2.0 * std::numbers::pi * o.frequency, walls);
+        stiffness = detail::axial_network_stiffness(probe, laws,
+                                                    2.0 * std::numbers::pi * o.frequency, walls);
         require(stiffness > 0.0,
                 "cyclic test: the sample's contacts carry no load from the top platen (it touches "
                 "nothing): consolidate the sample first");
@@ -380,7 +382,7 @@ inline CyclicCase run_cyclic_case(const SampleData& prepared, const LawParameter
     double sample_mass = 0.0;
     for (double m : scaled.body_mass) sample_mass += m;
     const double wall_k = std::max(prepared.assembly.walls[walls.top].contact_stiffness,
-                                   internal::rule_stiffness(laws)[rule::wall]);
+                                   detail::rule_stiffness(laws)[rule::wall]);
     out.platen_mass = o.platen_mass > 0.0 ? o.platen_mass
                                           : std::max(0.1 * sample_mass,
                                                      6.0 * out.time_step * out.time_step * wall_k);
@@ -419,16 +421,16 @@ inline CyclicCase run_cyclic_case(const SampleData& prepared, const LawParameter
 
     // Resumed: the simulation, the sampling loop and the outputs as at the checkpoint; what the
     // stopped run did after it is done again.
-    internal::CyclicProgress g;
+    detail::CyclicProgress g;
     const std::optional<SampleData> saved = load_checkpoint(checkpoint);
     const auto need_record = [&](bool found, const char* what) {
         if (!found)
-            throw input_error(
-                detail::concat("checkpoint '", checkpoint.path, "' holds no ", what, " record"));
+            throw input_error(viscodem::detail::concat("checkpoint '", checkpoint.path,
+                                                       "' holds no ", what, " record"));
     };
     if (saved) {
         resume(sim, *saved);
-        need_record(get_record(*saved, internal::cyclic_record, g), internal::cyclic_record);
+        need_record(get_record(*saved, detail::cyclic_record, g), detail::cyclic_record);
     }
     std::optional<CsvWriter> history;
     // Stress and strain compression positive; the study's report.md says where the data come from.
@@ -446,16 +448,16 @@ inline CyclicCase run_cyclic_case(const SampleData& prepared, const LawParameter
         vtk_every = std::max<std::size_t>(1, o.samples_per_cycle /
                                                  std::max<std::size_t>(1, o.vtk_snapshots));
         if (saved)
-            need_record(get_record(*saved, internal::cyclic_vtk_record, *vtk),
-                        internal::cyclic_vtk_record);
+            need_record(get_record(*saved, detail::cyclic_vtk_record, *vtk),
+                        detail::cyclic_vtk_record);
     }
     CheckpointSchedule schedule(checkpoint);
     schedule.resumed_at(g.steps + g.step_in_sample);
     const auto take_checkpoint = [&] {
         if (history) g.history_bytes = history->bytes();
         SampleData d = capture(sim);
-        put_record(d, internal::cyclic_record, g);
-        if (vtk) put_record(d, internal::cyclic_vtk_record, *vtk);
+        put_record(d, detail::cyclic_record, g);
+        if (vtk) put_record(d, detail::cyclic_vtk_record, *vtk);
         write_checkpoint(checkpoint, std::move(d));
         schedule.written(g.steps + g.step_in_sample);
     };
@@ -481,7 +483,7 @@ inline CyclicCase run_cyclic_case(const SampleData& prepared, const LawParameter
         // Checked per sample, so that the history up to here is on file when the run stops.
         const auto stop = [&](const std::string& what) {
             if (history) history->row({t, s, e});
-            throw instability_error(detail::concat(
+            throw instability_error(viscodem::detail::concat(
                 "cyclic test at ", o.frequency, " Hz stopped at t = ", t, " s: ", what,
                 " (seating ", o.seating_stress, " Pa, amplitude ", o.amplitude, " Pa",
                 history ? "; the history so far is kept in " + o.history_csv : std::string(), ")"));
@@ -491,8 +493,9 @@ inline CyclicCase run_cyclic_case(const SampleData& prepared, const LawParameter
         // can go through the sample before the mean shows it.
         for (const double strain : {e, strain_now()})
             if (std::fabs(strain) > o.max_strain)
-                stop(detail::concat("strain ", strain, " is beyond max_strain ", o.max_strain,
-                                    ": the platen went through the sample or it flew apart"));
+                stop(viscodem::detail::concat(
+                    "strain ", strain, " is beyond max_strain ", o.max_strain,
+                    ": the platen went through the sample or it flew apart"));
         g.time.push_back(t);
         g.stress.push_back(s);
         g.strain.push_back(e);
@@ -645,36 +648,38 @@ struct CaseCheckLimits {
 inline std::vector<std::string> failed_checks(const CyclicCase& c, const CaseCheckLimits& l = {}) {
     std::vector<std::string> f;
     if (!(c.inertia_ratio < l.inertia_ratio))
-        f.push_back(detail::concat("not quasi-static (inertia ratio ", c.inertia_ratio,
-                                   " >= ", l.inertia_ratio, ")"));
+        f.push_back(viscodem::detail::concat("not quasi-static (inertia ratio ", c.inertia_ratio,
+                                             " >= ", l.inertia_ratio, ")"));
     if (!(c.energy_balance_error < l.energy_balance_error))
-        f.push_back(detail::concat("energy balance off by ", c.energy_balance_error,
-                                   " (>= ", l.energy_balance_error, ")"));
+        f.push_back(viscodem::detail::concat("energy balance off by ", c.energy_balance_error,
+                                             " (>= ", l.energy_balance_error, ")"));
     const double residual = strain_fit_residual(c.summary);
     if (!(residual < l.strain_fit_residual))
-        f.push_back(detail::concat("strain not a sinusoid (fit residual ", residual, " >= ",
-                                   l.strain_fit_residual, "): phi is not a material phase"));
+        f.push_back(viscodem::detail::concat("strain not a sinusoid (fit residual ", residual,
+                                             " >= ", l.strain_fit_residual,
+                                             "): phi is not a material phase"));
     const double second = c.summary.strain_distortion.second;
     if (!(second < l.strain_second_harmonic))
-        f.push_back(detail::concat("not in the linear range (strain second harmonic ",
-                                   100.0 * second,
-                                   " % of the fundamental, >= ", 100.0 * l.strain_second_harmonic,
-                                   " %): lower amplitude_stress_Pa"));
+        f.push_back(viscodem::detail::concat(
+            "not in the linear range (strain second harmonic ", 100.0 * second,
+            " % of the fundamental, >= ", 100.0 * l.strain_second_harmonic,
+            " %): lower amplitude_stress_Pa"));
     const double mismatch = loop_dissipation_mismatch(c);
     if (!(mismatch < l.loop_dissipation_mismatch))
-        f.push_back(
-            detail::concat("loop work and contact dissipation per cycle ", 100.0 * mismatch,
-                           " % apart (>= ", 100.0 * l.loop_dissipation_mismatch,
-                           " %): the sample stores or releases energy from cycle to cycle"));
+        f.push_back(viscodem::detail::concat(
+            "loop work and contact dissipation per cycle ", 100.0 * mismatch,
+            " % apart (>= ", 100.0 * l.loop_dissipation_mismatch,
+            " %): the sample stores or releases energy from cycle to cycle"));
     const double phi = c.summary.lsq.phase_deg;
     if (!(phi > 0.0 && phi < 90.0))
-        f.push_back(detail::concat("lsq phase angle ", phi, " deg outside (0, 90)"));
+        f.push_back(viscodem::detail::concat("lsq phase angle ", phi, " deg outside (0, 90)"));
     // Half a degree on top for the sampling: the peak is located between samples.
     const double apart = std::fabs(c.summary.peak_phase_deg.mean - phi);
     const double bound = peak_phase_shift_bound_deg(residual) + 0.5;
     if (!(apart <= bound))
-        f.push_back(detail::concat("peak and lsq phase angles ", apart, " deg apart, more than ",
-                                   bound, " deg that the strain's harmonics explain"));
+        f.push_back(viscodem::detail::concat("peak and lsq phase angles ", apart,
+                                             " deg apart, more than ", bound,
+                                             " deg that the strain's harmonics explain"));
     return f;
 }
 

@@ -212,7 +212,7 @@ inline BitumenCalibration calibrate_bitumen(const OilSandParameters& p) {
     const calibrate::DsrData data = calibrate::read_dsr_csv(p.dsr_csv);
     if (!(p.temperature_C >= data.min_temperature_C() &&
           p.temperature_C <= data.max_temperature_C()))
-        throw input_error(detail::concat(
+        throw input_error(viscodem::detail::concat(
             "temperature_C = ", p.temperature_C, " degC is outside the range of the DSR data '",
             p.dsr_csv, "' [", data.min_temperature_C(), ", ", data.max_temperature_C(), "] degC"));
     c.masters = calibrate::fit_master_curves(data, p.reference_temperature_C);

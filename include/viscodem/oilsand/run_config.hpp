@@ -62,7 +62,7 @@ inline std::uint64_t config_fingerprint(const std::string& path) {
     try {
         t = toml::parse_file(path);
     } catch (const toml::parse_error& e) {
-        throw input_error(detail::concat(path, ": ", e.description()));
+        throw input_error(viscodem::detail::concat(path, ": ", e.description()));
     }
     t.erase("checkpoint");
     std::ostringstream text;
@@ -83,10 +83,10 @@ inline RunConfig read_run_config(Config& cfg, const std::filesystem::path& base)
     r.labels_png = path("labels_png");
     r.meta_json = path("meta_json");
     if (r.psd_csv.empty() == r.image_png.empty())
-        throw input_error(detail::concat(cfg.where(),
-                                         ": give exactly one of 'psd_csv' and "
-                                         "'image_png' (got ",
-                                         r.psd_csv.empty() ? "neither" : "both", ")"));
+        throw input_error(viscodem::detail::concat(cfg.where(),
+                                                   ": give exactly one of 'psd_csv' and "
+                                                   "'image_png' (got ",
+                                                   r.psd_csv.empty() ? "neither" : "both", ")"));
     // Every number is checked here against the key it came from (the options' own validate()
     // name their fields, not the config's keys). The ranges are the physical ones; a
     // temperature outside the DSR data is refused by the calibration.
@@ -98,7 +98,7 @@ inline RunConfig read_run_config(Config& cfg, const std::filesystem::path& base)
     m.bitumen_disc_radius = cfg.get_positive("bitumen_disc_radius_m", m.bitumen_disc_radius);
     m.dsr_csv = path("dsr_csv");
     if (m.dsr_csv.empty())
-        throw input_error(detail::concat(cfg.where(), ": missing key 'dsr_csv'"));
+        throw input_error(viscodem::detail::concat(cfg.where(), ": missing key 'dsr_csv'"));
     m.thickness = cfg.get_positive("thickness_m", m.thickness);
     ConsolidationOptions& c = r.consolidation;
     c.target_stress = cfg.get_positive("target_stress_Pa", c.target_stress);
@@ -124,15 +124,16 @@ inline RunConfig read_run_config(Config& cfg, const std::filesystem::path& base)
         try {
             m.shift = calibrate::parse_shift_choice(shift);
         } catch (const input_error& e) {
-            throw input_error(detail::concat(cfg.where(), ": ", b.path("shift"), ": ", e.what()));
+            throw input_error(
+                viscodem::detail::concat(cfg.where(), ": ", b.path("shift"), ": ", e.what()));
         }
     }
     m.window = {b.get_positive("window_lo_rad_s", m.window.lo_rad_s),
                 b.get_positive("window_hi_rad_s", m.window.hi_rad_s)};
     if (!(m.window.lo_rad_s < m.window.hi_rad_s))
-        throw input_error(detail::concat(cfg.where(), ": ", b.path("window_lo_rad_s"), " = ",
-                                         m.window.lo_rad_s, " must be below ",
-                                         b.path("window_hi_rad_s"), " = ", m.window.hi_rad_s));
+        throw input_error(viscodem::detail::concat(
+            cfg.where(), ": ", b.path("window_lo_rad_s"), " = ", m.window.lo_rad_s,
+            " must be below ", b.path("window_hi_rad_s"), " = ", m.window.hi_rad_s));
     m.bitumen_poisson_ratio = b.get_in("poisson_ratio", m.bitumen_poisson_ratio, -1.0, 0.5);
     m.bitumen_friction = b.get_in("friction", m.bitumen_friction, 0.0, 10.0);
     m.bond_gap_ratio = b.get_in("bond_gap_ratio", m.bond_gap_ratio, 0.0, 10.0);
@@ -144,9 +145,9 @@ inline RunConfig read_run_config(Config& cfg, const std::filesystem::path& base)
     m.film_cutoff_ratio = fi.get_in("cutoff_ratio", m.film_cutoff_ratio, 1e-6, 1.0);
     const std::string scheme = b.get_or<std::string>("scheme", "central");
     if (scheme != "central" && scheme != "exact")
-        throw input_error(detail::concat(cfg.where(), ": ", b.path("scheme"),
-                                         " must be \"central\" or \"exact\", got \"", scheme,
-                                         "\""));
+        throw input_error(viscodem::detail::concat(cfg.where(), ": ", b.path("scheme"),
+                                                   " must be \"central\" or \"exact\", got \"",
+                                                   scheme, "\""));
     m.burgers_scheme = scheme == "exact" ? BurgersScheme::exact : BurgersScheme::central;
     auto& wa = cfg.table("water");
     m.surface_tension = wa.get_positive("surface_tension_N_per_m", m.surface_tension);
@@ -172,7 +173,8 @@ inline RunConfig read_run_config(Config& cfg, const std::filesystem::path& base)
         try {
             c.control = parse_wall_control(control);
         } catch (const input_error& e) {
-            throw input_error(detail::concat(cfg.where(), ": ", s.path("control"), ": ", e.what()));
+            throw input_error(
+                viscodem::detail::concat(cfg.where(), ": ", s.path("control"), ": ", e.what()));
         }
     }
     c.platen_mass = s.get_in("platen_mass_kg", c.platen_mass, 0.0, inf);
@@ -190,7 +192,7 @@ inline RunConfig read_run_config(Config& cfg, const std::filesystem::path& base)
     mo.quartz_fill.min_radius =
         im.get_in("quartz_min_radius_px", mo.quartz_fill.min_radius, 0.5, 10000.0);
     if (mo.quartz_fill.min_radius > mo.quartz_fill.max_radius)
-        throw input_error(detail::concat(
+        throw input_error(viscodem::detail::concat(
             cfg.where(), ": ", im.path("quartz_min_radius_px"), " = ", mo.quartz_fill.min_radius,
             " exceeds ", im.path("quartz_max_radius_px"), " = ", mo.quartz_fill.max_radius));
     mo.quartz_fill.max_pebbles =
@@ -207,25 +209,25 @@ inline RunConfig read_run_config(Config& cfg, const std::filesystem::path& base)
     mo.water_films.seed = std::uint64_t(im.get_integer_in(
         "water_film_seed", std::int64_t(mo.water_films.seed), 0, std::int64_t(1) << 53));
     if (!r.psd_csv.empty() && mo.water_mass_fraction > 0.0)
-        throw input_error(detail::concat(cfg.where(), ": ", im.path("water_mass_fraction"), " = ",
-                                         mo.water_mass_fraction,
-                                         " applies to image_png only; the sieve-curve sample "
-                                         "takes its water from its volume fractions"));
+        throw input_error(viscodem::detail::concat(
+            cfg.where(), ": ", im.path("water_mass_fraction"), " = ", mo.water_mass_fraction,
+            " applies to image_png only; the sieve-curve sample "
+            "takes its water from its volume fractions"));
     for (const char* key : {"water_film_px", "water_film_seed"})
         if (im.has(key) && !(mo.water_mass_fraction > 0.0))
-            throw input_error(detail::concat(cfg.where(), ": ", im.path(key), " is used only with ",
-                                             im.path("water_mass_fraction"),
-                                             " > 0 (and image_png); set that, or leave it out"));
+            throw input_error(viscodem::detail::concat(
+                cfg.where(), ": ", im.path(key), " is used only with ",
+                im.path("water_mass_fraction"), " > 0 (and image_png); set that, or leave it out"));
     const bool crop_given = mo.crop_x || mo.crop_y || mo.crop_width || mo.crop_height;
     if (!r.psd_csv.empty() && (r.quick || crop_given))
-        throw input_error(detail::concat(cfg.where(), ": ", cfg.path("quick"), " and the ",
-                                         im.path("crop_*_px"),
-                                         " keys apply to image_png only, not to psd_csv (the "
-                                         "PSD sample is cut from its packing)"));
+        throw input_error(viscodem::detail::concat(
+            cfg.where(), ": ", cfg.path("quick"), " and the ", im.path("crop_*_px"),
+            " keys apply to image_png only, not to psd_csv (the "
+            "PSD sample is cut from its packing)"));
     if (r.quick && crop_given)
-        throw input_error(detail::concat(cfg.where(), ": ", cfg.path("quick"), " = true and the ",
-                                         im.path("crop_*_px"),
-                                         " keys both choose the crop: give one of them"));
+        throw input_error(viscodem::detail::concat(cfg.where(), ": ", cfg.path("quick"),
+                                                   " = true and the ", im.path("crop_*_px"),
+                                                   " keys both choose the crop: give one of them"));
     auto& ps = cfg.table("psd");
     r.psd.seed = std::uint64_t(
         ps.get_integer_in("seed", std::int64_t(r.psd.seed), 0, std::int64_t(1) << 53));
@@ -238,9 +240,9 @@ inline RunConfig read_run_config(Config& cfg, const std::filesystem::path& base)
     gs.aspect_min = ps.get_in("grain_aspect_min", gs.aspect_min, 0.05, 1.0);
     gs.aspect_max = ps.get_in("grain_aspect_max", gs.aspect_max, 0.05, 1.0);
     if (gs.aspect_min > gs.aspect_max)
-        throw input_error(detail::concat(cfg.where(), ": ", ps.path("grain_aspect_min"), " = ",
-                                         gs.aspect_min, " exceeds ", ps.path("grain_aspect_max"),
-                                         " = ", gs.aspect_max));
+        throw input_error(viscodem::detail::concat(
+            cfg.where(), ": ", ps.path("grain_aspect_min"), " = ", gs.aspect_min, " exceeds ",
+            ps.path("grain_aspect_max"), " = ", gs.aspect_max));
     gs.roughness = ps.get_in("grain_roughness", gs.roughness, 0.0, 0.15);
     gs.max_pebbles = int(ps.get_integer_in("grain_max_pebbles", gs.max_pebbles, 2, 64));
     gs.seed = std::uint64_t(
@@ -251,8 +253,9 @@ inline RunConfig read_run_config(Config& cfg, const std::filesystem::path& base)
     c.validate();
     r.psd.validate();
     if (!r.image_png.empty() && r.meta_json.empty())
-        require_positive(detail::concat(cfg.where(), ": pixel_size_m (needed without meta_json)"),
-                         r.pixel_size);
+        require_positive(
+            viscodem::detail::concat(cfg.where(), ": pixel_size_m (needed without meta_json)"),
+            r.pixel_size);
     return r;
 }
 

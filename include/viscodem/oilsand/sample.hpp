@@ -120,7 +120,7 @@ struct PsdSampleOptions {
     std::uint64_t seed = 1;
 
     void validate() const {
-        require(grains >= 4, detail::concat("psd grains must be >= 4, got ", grains));
+        require(grains >= 4, viscodem::detail::concat("psd grains must be >= 4, got ", grains));
         require_positive("psd fines_cut [m]", fines_cut);
         require_in_range("psd quartz_fraction", quartz_fraction, 1e-9, 1.0);
         require_non_negative("psd bitumen_fraction", bitumen_fraction);
@@ -131,11 +131,13 @@ struct PsdSampleOptions {
         shapes.validate(); // also with count = 0: a bad value is an error whether used or not
         require_positive("psd pixel_size_m", pixel_size);
         require(water_film_px >= 1.0,
-                detail::concat("psd water_film_px must be >= 1 (a film of at least one pixel), "
-                               "got ",
-                               water_film_px));
+                viscodem::detail::concat(
+                    "psd water_film_px must be >= 1 (a film of at least one pixel), "
+                    "got ",
+                    water_film_px));
         require(grains <= 40000,
-                detail::concat("psd grains must be <= 40000 (a 16-bit label map), got ", grains));
+                viscodem::detail::concat("psd grains must be <= 40000 (a 16-bit label map), got ",
+                                         grains));
     }
 };
 
@@ -156,9 +158,10 @@ inline OilSandSample sample_from_psd(const SieveCurve& curve, const OilSandParam
     // A grain narrower than two of the smallest pebbles gets none (image.hpp): the fines cut,
     // the smallest grain, must span them.
     require(o.fines_cut / o.pixel_size >= 2.0 * mo.quartz_fill.min_radius,
-            detail::concat("psd pixel_size_m = ", o.pixel_size, " leaves the smallest grains (",
-                           o.fines_cut, " m) under 2 quartz_min_radius_px = ",
-                           2.0 * mo.quartz_fill.min_radius, " px: they would get no pebbles"));
+            viscodem::detail::concat(
+                "psd pixel_size_m = ", o.pixel_size, " leaves the smallest grains (", o.fines_cut,
+                " m) under 2 quartz_min_radius_px = ", 2.0 * mo.quartz_fill.min_radius,
+                " px: they would get no pebbles"));
     double kappa = std::numbers::pi / 4.0; // grain area / size^2
     if (!shapes.empty()) {
         kappa = 0.0;
@@ -194,19 +197,20 @@ inline OilSandSample sample_from_psd(const SieveCurve& curve, const OilSandParam
         po.porosity = porosity;
         Drawn d{pack_grains(sizes, shapes, po), 0, 0, 0, {}};
         const Assembly& q = d.packed.assembly;
-        require(q.body_count() < 65535, detail::concat("psd: ", q.body_count(),
-                                                       " grains, more than a 16-bit label map "
-                                                       "holds"));
+        require(q.body_count() < 65535,
+                viscodem::detail::concat("psd: ", q.body_count(),
+                                         " grains, more than a 16-bit label map "
+                                         "holds"));
         const double wx = (d.packed.upper.x - d.packed.lower.x) / px;
         const double wy = (d.packed.upper.y - d.packed.lower.y) / px;
-        require(wx * wy < 1e8, detail::concat("psd: the phase map would be ", wx, " x ", wy,
-                                              " px; choose a larger pixel_size_m"));
+        require(wx * wy < 1e8, viscodem::detail::concat("psd: the phase map would be ", wx, " x ",
+                                                        wy, " px; choose a larger pixel_size_m"));
         d.W = int(std::lround(wx));
         d.H = int(std::lround(wy));
         d.margin = int(std::lround(0.5 * d50 / px));
         require(d.W > 4 * d.margin + 8 && d.H > 4 * d.margin + 8,
-                detail::concat("psd: the packing (", d.W, " x ", d.H,
-                               " px) is too small for its grains; give more grains"));
+                viscodem::detail::concat("psd: the packing (", d.W, " x ", d.H,
+                                         " px) is too small for its grains; give more grains"));
         d.grain.assign(std::size_t(d.W) * std::size_t(d.H), -1);
         for (std::size_t k = 0; k < q.pebble_count(); ++k) {
             const Vec2 c0 = q.pebble_position[k] - d.packed.lower;
@@ -234,7 +238,7 @@ inline OilSandSample sample_from_psd(const SieveCurve& curve, const OilSandParam
         qw = quartz_in_window(d);
     }
     if (std::fabs(qw - o.quartz_fraction) > 0.01)
-        throw input_error(detail::concat(
+        throw input_error(viscodem::detail::concat(
             "psd: the packing's window holds quartz ", qw, " after 4 packings, not ",
             o.quartz_fraction, " within 0.01; try another seed or more grains (", o.grains, ")"));
     const int W = d.W, H = d.H;
@@ -255,9 +259,9 @@ inline OilSandSample sample_from_psd(const SieveCurve& curve, const OilSandParam
         lay_water_films(code, grain, d.packed.assembly.body_count(), W, H, water_px,
                         {.thickness_px = o.water_film_px, .seed = o.seed + 17},
                         [&](std::size_t k) { return d.inside(k); });
-    require(wet == water_px,
-            detail::concat("psd: the films of all grains hold ", wet, " px, short of the ",
-                           water_px, " px of water; raise water_film_px"));
+    require(wet == water_px, viscodem::detail::concat("psd: the films of all grains hold ", wet,
+                                                      " px, short of the ", water_px,
+                                                      " px of water; raise water_film_px"));
     const double air = 1.0 - o.quartz_fraction - o.bitumen_fraction - o.water_fraction;
     const auto air_px = std::size_t(std::lround(std::max(0.0, air) * double(window)));
     std::vector<std::size_t> open;

@@ -135,7 +135,7 @@ void for_each_rule_of(F&& f) {
     (std::make_index_sequence<Sim::rule_count>{});
 }
 
-inline std::string phase_label(PhaseId p) {
+inline std::string phase_text(PhaseId p) {
     if (p == phase::any) return "any";
     const std::string_view n = phase::name(p);
     return n == "phase" ? concat("phase ", int(p)) : std::string(n);
@@ -148,14 +148,14 @@ std::string rule_description(std::size_t rule) {
         constexpr std::size_t R = decltype(r)::value;
         using Rule = std::tuple_element_t<R, typename Sim::rules>;
         if (R == rule)
-            out = concat("rule ", R, " (", phase_label(Rule::first), "-", phase_label(Rule::second),
+            out = concat("rule ", R, " (", phase_text(Rule::first), "-", phase_text(Rule::second),
                          ", ", type_name<typename Rule::law>(), ")");
     });
     return out;
 }
 
 inline std::string pebble_description(const Assembly& a, std::uint32_t p) {
-    return concat("pebble ", p, " (body ", a.pebble_body[p], ", ", phase_label(a.pebble_phase[p]),
+    return concat("pebble ", p, " (body ", a.pebble_body[p], ", ", phase_text(a.pebble_phase[p]),
                   a.is_kinematic(a.pebble_body[p]) ? ", kinematic" : "", ")");
 }
 
