@@ -1,5 +1,5 @@
-// A micrograph sample end to end (sample/image.hpp): the JSON, the phase-map PNG and the
-// optional label PNG, then the sample built from them. The input holds the three files one
+// A micrograph sample end to end (io/micrograph.hpp, sample/image.hpp): the JSON, the phase-map PNG
+// and the optional label PNG, then the sample built from them. The input holds the three files one
 // after the other, split at the marker line below; the JSON names them phases.png and
 // labels.png (other names are simply missing files).
 #define VISCODEM_PNG_IMPLEMENTATION
