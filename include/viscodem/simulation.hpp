@@ -18,7 +18,9 @@
 #include <exception>
 #include <iostream>
 #include <limits>
+#include <optional>
 #include <ostream>
+#include <string>
 #include <tuple>
 #include <type_traits>
 #include <utility>
@@ -32,6 +34,7 @@
 #include "viscodem/contact/by_phase.hpp"
 #include "viscodem/contact/concepts.hpp"
 #include "viscodem/core/assembly.hpp"
+#include "viscodem/core/auto_time_step.hpp"
 #include "viscodem/core/error.hpp"
 #include "viscodem/core/run_guard.hpp"
 #include "viscodem/detect/broad_phase.hpp"
@@ -49,8 +52,15 @@
 namespace viscodem {
 
 struct Settings {
-    double time_step = 0.0; ///< dt [s], required; refused above the critical time step
-    Vec2 gravity{};         ///< [m/s^2]
+    /// dt [s], required without auto_time_step; refused above the critical time step. With
+    /// auto_time_step it holds the step in force, which the simulation sets (a value given is
+    /// replaced when it is built).
+    double time_step = 0.0;
+    /// Keep dt at a fraction of dt_crit, recomputed at every neighbour rebuild, run start and
+    /// scale_body_masses() (core/auto_time_step.hpp); empty: time_step is fixed. Not with
+    /// mass_rescaling_safety, which answers the same drift by changing the masses instead.
+    std::optional<AutoTimeStep> auto_time_step{};
+    Vec2 gravity{}; ///< [m/s^2]
     /// Verlet skin [m]; 0 picks 0.1 of the mean pebble diameter.
     double skin = 0.0;
     /// OpenMP threads; 0: the OpenMP default.
@@ -185,7 +195,17 @@ public:
                Integrator integrator = {}, Boundary boundary = {}, Damping damping = {})
         : a_(std::move(assembly)), settings_(settings), integrator_(std::move(integrator)),
           boundary_(std::move(boundary)), damping_(std::move(damping)), guard_(settings_.guard) {
-        require_positive("time_step [s]", settings_.time_step);
+        if (settings_.auto_time_step) {
+            settings_.auto_time_step->validate();
+            if (settings_.mass_rescaling_safety > 0.0)
+                throw input_error(detail::concat(
+                    "auto_time_step (fraction ", settings_.auto_time_step->fraction,
+                    ") and mass_rescaling_safety = ", settings_.mass_rescaling_safety,
+                    " both answer a critical step that changes during a run, one by changing dt, "
+                    "the other the masses: choose one"));
+        } else {
+            require_positive("time_step [s]", settings_.time_step);
+        }
         require_finite("gravity x [m/s^2]", settings_.gravity.x);
         require_finite("gravity y [m/s^2]", settings_.gravity.y);
         require_non_negative("skin [m]", settings_.skin);
@@ -223,6 +243,7 @@ public:
         rebuild();
         check_initial_overlaps();
         dt_crit_ = critical_time_step();
+        if (settings_.auto_time_step) settings_.time_step = automatic_time_step(false);
         refuse_supercritical();
     }
 
@@ -240,7 +261,12 @@ public:
         integrator_.step(*this, settings_.time_step);
         time_ += settings_.time_step;
         ++step_;
-        guard_.after_step(*this);
+        guard_.after_step(*this); // it books this step's work with the dt the step took
+        if (pending_time_step_ > 0.0) {
+            // A rebuild in this step found a new dt_crit: the next step takes the new dt.
+            adopt_time_step(pending_time_step_);
+            pending_time_step_ = 0.0;
+        }
     }
 
     /// Runs `steps` steps; each observer is called after every step as obs(sim), and, where it
@@ -431,9 +457,22 @@ public:
         for (std::size_t b = 0; b < factor.size(); ++b) a_.scale_body_mass(b, factor[b]);
         refresh_effective_masses();
         dt_crit_ = critical_time_step();
+        if (settings_.auto_time_step) adopt_time_step(automatic_time_step(false));
         // Lighter bodies can put dt above critical; the kinetic energy changed by no one's work.
         refuse_supercritical();
         guard_.restart_books();
+    }
+
+    /// With Settings::auto_time_step: dt = fraction x dt_crit now (velocities re-centred where
+    /// the integrator keeps them at half steps). The engine does this at every neighbour
+    /// rebuild, run start and scale_body_masses(); call it after changing law parameters
+    /// (params<R>()) or masses through assembly() within a run. Without auto_time_step it only
+    /// checks the fixed dt against dt_crit now.
+    void refresh_time_step() {
+        refresh_effective_masses();
+        dt_crit_ = critical_time_step();
+        if (settings_.auto_time_step) adopt_time_step(automatic_time_step(false));
+        refuse_supercritical();
     }
 
     template <std::size_t R>
@@ -480,6 +519,10 @@ public:
         /// format version 3 on), otherwise this simulation keeps its own.
         bool has_counters = false;
         std::size_t neighbour_builds = 0, mass_rescalings = 0;
+        /// The time step in force [s]. With Settings::auto_time_step restore() takes it (a
+        /// resumed run continues with the step the saved one had; 0: fraction x dt_crit of the
+        /// restored state); a fixed step is the simulation's own.
+        double time_step = 0.0;
     };
     Checkpoint checkpoint() const {
         std::vector<ContactForce> pairs(pair_force_.size());
@@ -495,7 +538,8 @@ public:
                 rebuild_requested_,
                 true,
                 builds_,
-                mass_rescalings_};
+                mass_rescalings_,
+                settings_.time_step};
     }
     /// The contact lists, writable for a restart only: call restore() after changing them.
     template <std::size_t R>
@@ -566,6 +610,11 @@ public:
         build_gather_index();
         refresh_effective_masses();
         dt_crit_ = critical_time_step();
+        if (settings_.auto_time_step) {
+            // The velocities were saved beside this step: taken as they are, not re-centred.
+            pending_time_step_ = 0.0;
+            settings_.time_step = c.time_step > 0.0 ? c.time_step : automatic_time_step(false);
+        }
         guard_.restart_books();
     }
 
@@ -1513,9 +1562,49 @@ private:
                 dt_body = body_critical_time_steps();
             dt_crit_ = std::numeric_limits<double>::infinity();
             for (double d : dt_body) dt_crit_ = std::min(dt_crit_, d);
-            refuse_supercritical_after_rebuild();
+            if (settings_.auto_time_step)
+                pending_time_step_ = automatic_time_step(true); // from the next step on
+            else
+                refuse_supercritical_after_rebuild();
         }
         ++builds_;
+    }
+
+    /// fraction x min(dt_crit, the step limits of the laws in use), capped (AutoTimeStep::step).
+    /// Refused where it is not positive or below min_step: input_error before a run,
+    /// instability_error at a rebuild within one.
+    double automatic_time_step(bool running) const {
+        const AutoTimeStep& a = *settings_.auto_time_step;
+        const double law_limit = guard_.law_step_limit(*this);
+        const double dt = a.step(dt_crit_, law_limit);
+        if (dt > 0.0 && dt >= a.min_step) return dt;
+        const std::string why =
+            dt > 0.0
+                ? detail::concat("dt = fraction ", a.fraction, " x dt_crit ", dt_crit_, " s = ", dt,
+                                 " s is below auto_time_step.min_step = ", a.min_step, " s")
+                : detail::concat("dt_crit = ", dt_crit_, " s and the laws' step limit ", law_limit,
+                                 " s give no finite step: set "
+                                 "auto_time_step.max_step [s]");
+        if (running)
+            throw instability_error(detail::concat(
+                "automatic time step at the neighbour rebuild at step ", step_, " (t = ", time_,
+                " s): ", why, "; new contacts are stiffer or bodies lighter than expected"));
+        throw input_error(detail::concat("automatic time step: ", why));
+    }
+
+    /// Takes `dt` from the next step on. Leapfrog keeps v(n + 1/2) = v(n) + a(n) dt_old / 2
+    /// beside x(n); the step after it needs v(n) + a(n) dt / 2, so the difference of half steps
+    /// is kicked in with the last forces, a(n) (still in the bodies): the variable-step central
+    /// difference, second order, and the whole-step kinetic energy the run guard books is
+    /// unchanged. Before the first step the given velocity is v(1/2) of the new dt, as always.
+    void adopt_time_step(double dt) {
+        const double old = settings_.time_step;
+        if (dt == old) return;
+        settings_.time_step = dt;
+        if constexpr (requires { Integrator::velocities_at_half_steps; }) {
+            if (Integrator::velocities_at_half_steps && step_ > 0)
+                detail::kick(a_, 0.5 * (dt - old), threads_);
+        }
     }
 
     /// True when a body was made heavier (Settings::mass_rescaling_safety).
@@ -1630,13 +1719,21 @@ private:
         if (a_.walls.size() != wall_reference_.size()) adopt_new_walls();
         refresh_effective_masses();
         dt_crit_ = critical_time_step();
+        if (settings_.auto_time_step) {
+            pending_time_step_ = 0.0;
+            adopt_time_step(automatic_time_step(false));
+        }
         refuse_supercritical();
         guard_.restart_books();
-        if (settings_.log)
+        if (settings_.log) {
             *settings_.log << "viscodem: " << steps << " steps of " << Integrator::name
                            << ", dt = " << settings_.time_step << " s, dt_crit = " << dt_crit_
-                           << " s, dt/dt_crit = " << settings_.time_step / dt_crit_ << ", "
-                           << a_.body_count() << " bodies, " << threads_ << " thread(s)\n";
+                           << " s, dt/dt_crit = " << settings_.time_step / dt_crit_;
+            if (settings_.auto_time_step)
+                *settings_.log << " (automatic: fraction " << settings_.auto_time_step->fraction
+                               << ", renewed at neighbour rebuilds)";
+            *settings_.log << ", " << a_.body_count() << " bodies, " << threads_ << " thread(s)\n";
+        }
     }
 
     Assembly a_;
@@ -1665,6 +1762,8 @@ private:
     EnergyLedger ledger_;
     double skin_ = 0.0;
     double dt_crit_ = 0.0;
+    /// The automatic step a rebuild within the current step found; 0: none.
+    double pending_time_step_ = 0.0;
     std::size_t mass_rescalings_ = 0;
     double time_ = 0.0;
     std::size_t step_ = 0;

@@ -8,7 +8,9 @@
 //              pose and velocity and every wall;
 //   time step  where a body mass or a law parameter changed since the last check other than by
 //              the engine's own mass rescaling (which checks itself at neighbour rebuilds): dt
-//              against every body's critical step and every law's own step limit;
+//              against every body's critical step and every law's own step limit. An automatic
+//              time step (Settings::auto_time_step) changes only at the end of a step, after
+//              these checks, so the work booked for a step is always that of the dt it took;
 //   domain     every body within the bounds: periodic directions (their box widened by its own
 //              size: bodies are wrapped only at rebuilds), open directions whose Domain bounds are
 //              set, and the bounding box of walls that close on themselves around most bodies;
@@ -197,6 +199,24 @@ public:
         }
         if (!kinematic_.empty()) book_kinematic_work(sim);
         if (sim.step_count() % s_.interval == 0) check(sim, true);
+    }
+
+    /// The smallest own step limit (HasTimeStepLimit) of the laws that a pair of the phases
+    /// present can meet [s]; infinity where none has one. The automatic time step keeps below it.
+    template <class Sim>
+    static double law_step_limit(const Sim& sim) {
+        const auto used = rules_in_use(sim);
+        double limit = std::numeric_limits<double>::infinity();
+        detail::for_each_rule_of<Sim>([&](auto r) {
+            constexpr std::size_t R = decltype(r)::value;
+            using Law = typename Sim::template law_t<R>;
+            if constexpr (HasTimeStepLimit<Law>) {
+                if (used[R])
+                    limit =
+                        std::fmin(limit, Law::time_step_limit(sim.template contacts<R>().params));
+            }
+        });
+        return limit;
     }
 
     /// Throws when dt exceeds the own step limit (HasTimeStepLimit) of a law that a pair of the
@@ -556,7 +576,12 @@ private:
                      detail::concat("dt = ", dt, " s, the body's critical step ", dt_body[b],
                                     " s: masses or law parameters changed outside a neighbour "
                                     "rebuild (through assembly() or params<R>()), and the run "
-                                    "would blow up"));
+                                    "would blow up",
+                                    sim.settings().auto_time_step
+                                        ? "; the automatic time step follows such a change at "
+                                          "the next rebuild or run start, or at once after "
+                                          "refresh_time_step()"
+                                        : ""));
         // A change from outside: the energy it brought is no one's work.
         if (first) return;
         open_books(sim);
