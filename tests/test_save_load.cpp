@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "approx.hpp"
 #include "legacy_sample.hpp"
 #include "viscodem/boundary/platen.hpp"
 #include "viscodem/boundary/servo.hpp"
@@ -48,7 +49,8 @@ struct Lcg {
 };
 
 // Discs and two-pebble clumps on a loose grid in a box: both body kinds, two phases of contacts.
-Assembly mixed_sample() {
+// `disc_density` [kg/m^3]: of the discs (the clumps' is rho).
+Assembly mixed_sample(double disc_density = rho) {
     Assembly a;
     Lcg rng{3};
     const double h = 2.05e-3;
@@ -62,8 +64,9 @@ Assembly mixed_sample() {
                 const PebbleSpec p[2] = {{c - u, r}, {c + u, r}};
                 a.add_rigid_body(p, {2.0 * m1, c, 2.0 * (0.5 * m1 * r * r + m1 * r * r)});
             } else {
-                a.add_disc(
-                    {.center = c, .radius = 1e-3 * (0.8 + 0.2 * rng.next()), .density = rho});
+                a.add_disc({.center = c,
+                            .radius = 1e-3 * (0.8 + 0.2 * rng.next()),
+                            .density = disc_density});
             }
         }
     a.add_box_walls({-0.2e-3, -0.2e-3}, {14 * h + 0.2e-3, 12 * h + 0.2e-3});
@@ -113,6 +116,7 @@ void check_identical(const Sim& x, const Sim& y) {
     const Assembly &a = x.assembly(), &b = y.assembly();
     CHECK(x.step_count() == y.step_count());
     CHECK(same_bits(x.time(), y.time()));
+    CHECK(same_bits(x.time_step(), y.time_step()));
     CHECK(same_bits(a.body_position, b.body_position));
     CHECK(same_bits(a.body_velocity, b.body_velocity));
     CHECK(same_bits(a.body_angle, b.body_angle));
@@ -247,6 +251,69 @@ TEST_CASE("a sample handed over (restore) continues bit-identically") {
     }
     SUBCASE("velocity Verlet (forces carried between steps)") {
         check_continuation<VelocityVerlet>("viscodem_verlet.vds");
+    }
+}
+
+TEST_CASE("an automatic time step continues bit-identically, with the step in force") {
+    // A loose packing settling under gravity, the discs ten times denser than the clumps: a
+    // clump is the critical body, and dt follows it as contacts form (at steps 5316 and 5949,
+    // inside the continuation from 5000). Between rebuilds the clump turns, and with it the lever
+    // arms of its critical step: a simulation built from the file (or restored and its dt_crit
+    // recomputed) would find another dt (at the save dt/dt_crit is 0.29983, not 0.3). The file
+    // holds the step in force, which restore() and resume() take.
+    using Sim = Simulation<Laws, Leapfrog, PrescribedWalls, LocalDamping>;
+    const Settings settings{.auto_time_step = AutoTimeStep{.fraction = 0.3},
+                            .gravity = {0.0, -9.81},
+                            .threads = 1,
+                            .log = nullptr};
+    const auto make = [&] {
+        return Sim(mixed_sample(10.0 * rho), law_params, settings, {}, {}, LocalDamping{0.7});
+    };
+    SUBCASE("resume, then run()") {
+        check_resume(make, no_setup, 1500, 1500, "viscodem_resume_auto.vds");
+    }
+    SUBCASE("step() after resume() and after restore()") {
+        for (const bool resumed_policies : {true, false}) {
+            CAPTURE(resumed_policies);
+            // step() by step(): no run start renews dt, so the continuation runs on the saved one
+            // until a rebuild changes it.
+            Sim uninterrupted = make();
+            uninterrupted.run(5000);
+            const std::string path = temp_path("viscodem_auto_steps.vds");
+            save_sample(uninterrupted, path);
+            const double saved_dt = uninterrupted.time_step();
+            std::size_t changes = 0;
+            for (int k = 0; k < 3000; ++k) {
+                const double before = uninterrupted.time_step();
+                uninterrupted.step();
+                changes += uninterrupted.time_step() != before;
+            }
+            CAPTURE(changes);
+            REQUIRE(changes >= 1); // the continuation crosses a change of dt
+            SampleData s = load_sample(path);
+            CHECK(s.settings.auto_time_step == settings.auto_time_step);
+            CHECK(same_bits(s.settings.time_step, saved_dt));
+            s.settings.log = nullptr;
+            Sim continued(s.assembly, law_params, s.settings, {}, {}, LocalDamping{0.7});
+            if (resumed_policies)
+                resume(continued, s);
+            else
+                restore(continued, s);
+            CHECK(same_bits(continued.time_step(), saved_dt));
+            for (int k = 0; k < 3000; ++k) continued.step();
+            check_identical(uninterrupted, continued);
+            std::filesystem::remove(path);
+        }
+    }
+    SUBCASE("a handover to another fraction takes its own step") {
+        Sim first = make();
+        first.run(500);
+        const SampleData s = capture(first);
+        Settings finer = s.settings;
+        finer.auto_time_step->fraction = 0.15;
+        Sim next(s.assembly, law_params, finer, {}, {}, LocalDamping{0.7});
+        restore(next, s);
+        CHECK(next.time_step() == rel_approx(0.15 * next.critical_time_step()).epsilon(1e-12));
     }
 }
 
@@ -494,10 +561,10 @@ TEST_CASE("truncated, corrupt, newer or foreign sample files are refused with na
 
     // A newer format version is named before its checksum is looked at (its framing may differ).
     std::string newer = good;
-    newer.replace(0, newer.find('\n'), "viscodem-sample 4");
+    newer.replace(0, newer.find('\n'), "viscodem-sample 5");
     write_text(path, newer);
     CHECK_THROWS_WITH_AS(load_sample(path),
-                         Contains("is format version 4, newer than this build reads (1 to 3)"),
+                         Contains("is format version 5, newer than this build reads (1 to 4)"),
                          input_error);
 
     // Behind a valid checksum: a missing contact line, a bad number, a bad index.
@@ -569,6 +636,13 @@ TEST_CASE("resume refuses another run's settings, policies and old files by name
                  {}, make_servo(), LocalDamping{0.7});
     CHECK_THROWS_WITH_AS(resume(other_dt, d), Contains("was written with time_step [s] = "),
                          input_error);
+    Sim automatic(mixed_sample(), law_params,
+                  {.auto_time_step = AutoTimeStep{.fraction = 0.3}, .threads = 1, .log = nullptr},
+                  {}, make_servo(), LocalDamping{0.7});
+    CHECK_THROWS_WITH_AS(resume(automatic, d),
+                         Contains("was written with auto_time_step = off, this simulation has "
+                                  "fraction 0.3, max_step 0 s, min_step 0 s"),
+                         input_error);
 #ifdef _OPENMP
     Sim two(mixed_sample(), law_params, {.time_step = dt, .threads = 2, .log = nullptr}, {},
             make_servo(), LocalDamping{0.7});
@@ -616,13 +690,27 @@ TEST_CASE("a version 2 file (raw contact states) still loads and continues bit-i
     CHECK(words(uninterrupted.contacts<0>().state) == words(continued.contacts<0>().state));
     CHECK(same_bits(uninterrupted.energy_ledger().wall_work, continued.energy_ledger().wall_work));
 
-    // Written again only through a simulation (the raw bytes are not a version 3 state).
+    // Written again only through a simulation (the raw bytes are not a version 3 or 4 state).
     CHECK_THROWS_WITH_AS(save_sample(s, temp_path("viscodem_v2_again.vds")),
                          Contains("keeps rule 0's contact states as raw bytes"), input_error);
-    const std::string v3 = temp_path("viscodem_v2_as_v3.vds");
-    save_sample(continued, v3);
-    CHECK(load_sample(v3).version == 3);
+    const std::string v4 = temp_path("viscodem_v2_as_v4.vds");
+    save_sample(continued, v4);
+    CHECK(load_sample(v4).version == 4);
+
+    // Version 3 is version 4 without the automatic time step's line: read as a fixed step.
+    std::string v3_body = body_of(read_text(v4));
+    v3_body.replace(0, v3_body.find('\n'), "viscodem-sample 3");
+    const std::size_t auto_line = v3_body.find("\nauto_time_step ");
+    REQUIRE(auto_line != std::string::npos);
+    v3_body.erase(auto_line, v3_body.find('\n', auto_line + 1) - auto_line);
+    const std::string v3 = temp_path("viscodem_v3.vds");
+    write_text(v3, with_checksum(v3_body));
+    const SampleData d3 = load_sample(v3);
+    CHECK(d3.version == 3);
+    CHECK(!d3.settings.auto_time_step);
+    CHECK(same_bits(d3.settings.time_step, continued.time_step()));
     std::filesystem::remove(v3);
+    std::filesystem::remove(v4);
 
     // The same file as version 1 (no budgets line) reads too, without budgets.
     std::string body = body_of(read_text(file));

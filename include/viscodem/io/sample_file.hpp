@@ -30,6 +30,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <string_view>
@@ -46,6 +47,7 @@
 #endif
 
 #include "viscodem/core/assembly.hpp"
+#include "viscodem/core/auto_time_step.hpp"
 #include "viscodem/core/error.hpp"
 #include "viscodem/core/policy_name.hpp"
 #include "viscodem/integrate/integrator_policy.hpp"
@@ -56,9 +58,10 @@ namespace viscodem {
 
 namespace detail {
 inline constexpr std::string_view sample_magic = "viscodem-sample";
-/// 3: every contact state, policy and record by named fields; the whole energy ledger, the
-/// counters, the density-scaling settings. 2: overlap budgets. Versions 1 and 2 are still read.
-inline constexpr int sample_version = 3;
+/// 4: the automatic time step's settings (the step in force is the settings' dt). 3: every
+/// contact state, policy and record by named fields; the whole energy ledger, the counters, the
+/// density-scaling settings. 2: overlap budgets. Versions 1 to 3 are still read.
+inline constexpr int sample_version = 4;
 } // namespace detail
 
 /// One rule's contacts, law-agnostic: each state as the words of its law's fields
@@ -86,7 +89,8 @@ struct RuleContacts {
 /// Everything a continued run needs, in memory.
 struct SampleData {
     Assembly assembly;
-    /// The saved run's time step, gravity, resolved skin, thread count, max_initial_overlap,
+    /// The saved run's time step (the one in force, with an automatic one), automatic time step
+    /// (version 4), gravity, resolved skin, thread count, max_initial_overlap,
     /// mass_rescaling_safety and lane_loop (log is the default).
     Settings settings{};
     double time = 0.0;
@@ -236,8 +240,11 @@ SampleData capture(const Sim& sim) {
 /// Hands `d` over to `sim` (built from d.assembly, e.g. the next stage of a test): the assembly
 /// again (the constructor may have wrapped periodic positions), the contact lists, the clock,
 /// the ledger, the counters and the references. The integrator, boundary control and damping
-/// stay as `sim` was given them (resume() puts back the saved ones). A file written with
-/// another law set (rule count, phase pairs or state fields) is refused by name.
+/// stay as `sim` was given them (resume() puts back the saved ones). With the same automatic
+/// time step as the saved run, `sim` takes the step that was in force (its next run start
+/// renews it from dt_crit); with another, or none saved, fraction x dt_crit of the restored
+/// state. A file written with another law set (rule count, phase pairs or state fields) is
+/// refused by name.
 template <class Sim>
 void restore(Sim& sim, const SampleData& d) {
     const std::string source = detail::where(d);
@@ -341,6 +348,8 @@ void restore(Sim& sim, const SampleData& d) {
     cp.has_counters = d.version >= 3;
     cp.neighbour_builds = d.neighbour_builds;
     cp.mass_rescalings = d.mass_rescalings;
+    const auto& automatic = sim.settings().auto_time_step;
+    cp.time_step = automatic && d.settings.auto_time_step == automatic ? d.settings.time_step : 0.0;
     sim.set_overlap_budgets(d.overlap_budget);
     sim.restore(cp);
     using Integrator = std::remove_cvref_t<decltype(sim.integrator())>;
@@ -356,9 +365,10 @@ struct ResumeOptions {
 
 /// Continues the run `d` was captured from: restore() and the integrator's, boundary control's
 /// and damping's own state. `sim` is built as the saving run was (same law set and parameters,
-/// same policy types and parameters); the settings a continuation depends on (time step,
-/// gravity, skin, mass_rescaling_safety, lane_loop, thread count) must equal the saved ones,
-/// and each is refused by name where it does not.
+/// same policy types and parameters); the settings a continuation depends on (time step, or the
+/// automatic time step's settings, whose step in force is taken from the file; gravity, skin,
+/// mass_rescaling_safety, lane_loop, thread count) must equal the saved ones, and each is
+/// refused by name where it does not.
 template <class Sim>
 void resume(Sim& sim, const SampleData& d, ResumeOptions o = {}) {
     using I = std::remove_cvref_t<decltype(sim.integrator())>;
@@ -388,7 +398,13 @@ void resume(Sim& sim, const SampleData& d, ResumeOptions o = {}) {
                                              ": resume the run with its own settings "
                                              "(SampleData::settings)"));
     };
-    differs("time_step [s]", d.settings.time_step, s.time_step);
+    const auto automatic = [](const std::optional<AutoTimeStep>& a) {
+        return a ? detail::concat("fraction ", a->fraction, ", max_step ", a->max_step,
+                                  " s, min_step ", a->min_step, " s")
+                 : std::string("off");
+    };
+    differs("auto_time_step", automatic(d.settings.auto_time_step), automatic(s.auto_time_step));
+    if (!s.auto_time_step) differs("time_step [s]", d.settings.time_step, s.time_step);
     differs("gravity x [m/s^2]", d.settings.gravity.x, s.gravity.x);
     differs("gravity y [m/s^2]", d.settings.gravity.y, s.gravity.y);
     differs("skin [m] (resolved)", d.settings.skin, sim.skin());
@@ -894,7 +910,24 @@ void describe_sample(Ar& ar, SampleData& d) {
     if (v >= 3)
         ar.line("settings", s.time_step, s.gravity, s.skin, count(s.threads, 1u << 16),
                 s.max_initial_overlap, s.mass_rescaling_safety, Flag{s.lane_loop});
-    else
+    if (v >= 4) {
+        bool automatic = s.auto_time_step.has_value();
+        AutoTimeStep at = s.auto_time_step.value_or(AutoTimeStep{});
+        ar.line("auto_time_step", Flag{automatic}, at.fraction, at.max_step, at.min_step);
+        if constexpr (Ar::reading) {
+            if (automatic) {
+                try {
+                    at.validate();
+                } catch (const input_error& bad) {
+                    ar.fail(bad.what());
+                }
+                s.auto_time_step = at;
+            } else {
+                s.auto_time_step.reset();
+            }
+        }
+    }
+    if (v < 3)
         ar.line("settings", s.time_step, s.gravity, s.skin, count(s.threads, 1u << 16),
                 s.max_initial_overlap);
     ar.line("clock", d.time, count(d.step));
