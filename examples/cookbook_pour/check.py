@@ -2,7 +2,8 @@
 
     /usr/bin/python3 examples/cookbook_pour/check.py DIR
 
-DIR holds what `cookbook_pour --out DIR` wrote. Fails (exit status 1) naming the first check
+DIR holds what `cookbook_pour --out DIR [--time-step-fraction F]` wrote (run by ctest with
+a fixed dt and with F = 0.3: cookbook_pour_auto_physics). Fails (exit status 1) naming the first check
 that does not hold.
 """
 import csv
@@ -43,12 +44,32 @@ def main():
         ("history time is increasing",
          all(b["time_s"] > a["time_s"] for a, b in zip(history, history[1:]))),
     ]
+    fraction = s["time_step_fraction"]
+    ratios = [r["dt_over_dt_crit"] for r in history]
+    steps = [r["time_step_s"] for r in history]
+    if fraction > 0.0:
+        # Automatic: dt follows dt_crit as the pile packs (at least 2x smaller at rest than in
+        # the free fall), and every row shows dt / dt_crit at the fraction (12 printed digits).
+        checks += [
+            (f"dt / dt_crit = {fraction} in every row (1e-9)",
+             all(abs(x / fraction - 1.0) < 1e-9 for x in ratios)),
+            ("dt at rest <= half the first dt", steps[-1] <= 0.5 * steps[0]),
+        ]
+    else:
+        # Fixed: dt stays, and dt / dt_crit drifts up as the discs gather neighbours, below 1
+        # (the engine refuses a supercritical step at every rebuild).
+        checks += [
+            ("dt fixed at 1e-5 s", all(x == 1e-5 for x in steps)),
+            ("dt / dt_crit rises by more than 2x and stays below 1",
+             ratios[-1] > 2.0 * ratios[0] and max(ratios) < 1.0),
+        ]
     failed = [name for name, ok in checks if not ok]
     for name, ok in checks:
         print(("ok    " if ok else "FAIL  ") + name)
     print(f"packing fraction {s['packing_fraction']:.4f}, KE/drop "
           f"{s['kinetic_energy_J'] / s['potential_energy_drop_J']:.2e}, floor/weight "
-          f"{s['mean_floor_force_N'] / s['weight_N']:.6f}")
+          f"{s['mean_floor_force_N'] / s['weight_N']:.6f}, {int(s['steps'])} steps, "
+          f"dt/dt_crit {min(ratios):.4g} to {max(ratios):.4g}")
     sys.exit(1 if failed else 0)
 
 

@@ -202,6 +202,16 @@ inline auto time() {
 inline auto step() {
     return Named{"step", [](const auto& s) { return double(s.step_count()); }};
 }
+/// The time step in force [s] (it changes with Settings::auto_time_step).
+inline auto time_step() {
+    return Named{"time_step_s", [](const auto& s) { return s.time_step(); }};
+}
+/// dt / dt_crit now (critical_time_step(), one pass over the candidate contacts): the fraction
+/// with an automatic time step, a drift with a fixed one.
+inline auto time_step_ratio() {
+    return Named{"dt_over_dt_crit",
+                 [](const auto& s) { return s.time_step() / s.critical_time_step(); }};
+}
 /// Translational plus rotational, dynamic bodies only.
 inline auto kinetic_energy() {
     return Named{"kinetic_energy_J", [](const auto& s) { return s.assembly().kinetic_energy(); }};
