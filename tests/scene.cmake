@@ -6,7 +6,7 @@ if(VISCODEM_BUILD_EXAMPLES)
   set(_scene_out ${PROJECT_BINARY_DIR}/scene)
   set(_scene_dirs)
   set(_scene_fixtures)
-  foreach(name pour_servo burgers_haversine periodic_pairs)
+  foreach(name pour_servo pour_servo_auto burgers_haversine periodic_pairs)
     set(_toml ${PROJECT_SOURCE_DIR}/examples/scene/${name}.toml)
     add_test(NAME scene_${name}
              COMMAND sh -c "rm -rf \"$2\" && \"$0\" --config \"$1\" --out \"$2\""
@@ -117,6 +117,22 @@ duration_s = 1e-4
   viscodem_scene_case(time_step 2
     "time_step.toml: time_step_s = 0.001 s is above the critical time step [0-9.e-]+ s of this scene \\(dt/dt_crit = [0-9.]+\\): reduce it, soften the contacts or make the discs heavier \\(line 1\\)"
     "time_step_s = 1e-5" "time_step_s = 1e-3")
+  # The automatic time step: runs, and its keys are refused by name.
+  viscodem_scene_case(time_step_auto 0
+    "stage 1 \\(1_hold\\): [0-9]+ steps to t = 0.0001[0-9]* s, held 0.0001 s; dt [0-9.e-]+ to [0-9.e-]+ s \\(time_step_fraction 0.3\\)"
+    "time_step_s = 1e-5" "time_step_fraction = 0.3")
+  viscodem_scene_case(time_step_fraction 2
+    "time_step_fraction.toml: time_step_fraction \\(dt / dt_crit\\) must be in \\(0, 1\\], got 1.5 \\(line 1\\)"
+    "time_step_s = 1e-5" "time_step_fraction = 1.5")
+  viscodem_scene_case(time_step_both 2
+    "time_step_both.toml: give one of time_step_s \\(a fixed step\\) and time_step_fraction \\(dt kept at that fraction of dt_crit\\), not both \\(line 2\\)"
+    "time_step_s = 1e-5" "time_step_s = 1e-5\ntime_step_fraction = 0.3")
+  viscodem_scene_case(time_step_bound 2
+    "time_step_bound.toml: max_time_step_s bounds an automatic step: it needs time_step_fraction, not time_step_s \\(line 2\\)"
+    "time_step_s = 1e-5" "time_step_s = 1e-5\nmax_time_step_s = 1e-4")
+  viscodem_scene_case(time_step_floor 2
+    "time_step_floor.toml: time_step_fraction = 0.3: automatic time step: dt = fraction 0.3 x dt_crit [0-9.e-]+ s = [0-9.e-]+ s is below auto_time_step.min_step = 0.001 s \\(line 1\\)"
+    "time_step_s = 1e-5" "time_step_fraction = 0.3\nmin_time_step_s = 1e-3")
   # A servo that cannot reach its stress in its duration is a failure, not a result.
   viscodem_scene_case(servo_short 1
     "servo_short.toml: stages\\[1\\], line 19, servo: did not reach 10000 Pa within 0.5 % and settled in duration_s: bottom 0 Pa, right 0 Pa, top 0 Pa, left 0 Pa"

@@ -74,6 +74,23 @@ def pour_servo(scene, out):
        f"{s['packing_fraction'][0]:.4f} -> {s['packing_fraction'][1]:.4f}"
 
 
+def pour_servo_auto(scene, out):
+    """pour_servo's physics with dt kept at time_step_fraction x dt_crit: every row of both
+    stages shows that ratio (12 printed digits), and dt followed dt_crit down as the pile
+    packed (at least 2 x smaller at rest than in the free fall)."""
+    checks, figures = pour_servo(scene, out)
+    f = scene["time_step_fraction"]
+    pour = table(os.path.join(out, "1_pour.csv"))
+    servo = table(os.path.join(out, "2_servo.csv"))
+    ratio = numpy.concatenate([pour["dt_over_dt_crit"], servo["dt_over_dt_crit"]])
+    dt = pour["time_step_s"]
+    checks += [
+        (f"dt / dt_crit = {f:g} in every row (1e-9)", numpy.all(abs(ratio / f - 1.0) < 1e-9)),
+        ("dt at the end of the pour <= half its first dt", dt[-1] <= 0.5 * dt[0]),
+    ]
+    return checks, figures + f", dt {dt.min():.4g} to {dt.max():.4g} s in the pour"
+
+
 def burgers_haversine(scene, out):
     s = table(os.path.join(out, "summary.csv"))
     servo, load = scene["stages"]
@@ -190,7 +207,8 @@ def main():
     with open(path, "rb") as f:
         scene = tomllib.load(f)
     name = os.path.splitext(os.path.basename(path))[0]
-    checks, figures = {"pour_servo": pour_servo, "burgers_haversine": burgers_haversine,
+    checks, figures = {"pour_servo": pour_servo, "pour_servo_auto": pour_servo_auto,
+                       "burgers_haversine": burgers_haversine,
                        "periodic_pairs": periodic_pairs}[name](scene, out)
     checks += vtk_series(out)
     for what, ok in checks:

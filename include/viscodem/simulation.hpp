@@ -1726,8 +1726,12 @@ private:
         refuse_supercritical();
         guard_.restart_books();
         if (settings_.log) {
-            *settings_.log << "viscodem: " << steps << " steps of " << Integrator::name
-                           << ", dt = " << settings_.time_step << " s, dt_crit = " << dt_crit_
+            *settings_.log << "viscodem: ";
+            if (steps == std::numeric_limits<std::size_t>::max()) // run_until without a bound
+                *settings_.log << "a run of " << Integrator::name << " until its stop";
+            else
+                *settings_.log << steps << " steps of " << Integrator::name;
+            *settings_.log << ", dt = " << settings_.time_step << " s, dt_crit = " << dt_crit_
                            << " s, dt/dt_crit = " << settings_.time_step / dt_crit_;
             if (settings_.auto_time_step)
                 *settings_.log << " (automatic: fraction " << settings_.auto_time_step->fraction

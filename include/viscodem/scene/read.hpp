@@ -259,6 +259,7 @@ inline Stage read_stage(Config& t, std::size_t index, const Spec& s) {
         }))
         throw t.key_error("name", concat(t.path("name"), " must be letters, digits, _ or -, got '",
                                          st.name, "'"));
+    // Without an interval: every 100 steps (with a fixed dt, as 100 dt).
     const double csv = s.output.csv_interval > 0.0 ? s.output.csv_interval : 100.0 * s.time_step;
     st.csv_interval = t.has("csv_interval_s") ? positive(t, "csv_interval_s") : csv;
     st.vtk_interval = non_negative(t, "vtk_interval_s", s.output.vtk_interval);
@@ -319,6 +320,43 @@ inline Stage read_stage(Config& t, std::size_t index, const Spec& s) {
     }
     return st;
 }
+
+/// time_step_s (fixed) or time_step_fraction (dt / dt_crit kept) with its optional
+/// max_time_step_s and min_time_step_s: one of the two, each checked where it is read.
+inline void read_time_step(Config& cfg, Spec& s) {
+    const bool fixed = cfg.has("time_step_s"), automatic = cfg.has("time_step_fraction");
+    if (fixed && automatic)
+        throw cfg.key_error("time_step_fraction",
+                            concat("give one of time_step_s (a fixed step) and time_step_fraction "
+                                   "(dt kept at that fraction of dt_crit), not both"));
+    if (!fixed && !automatic)
+        throw input_error(concat(s.source, ": missing key 'time_step_s' (a fixed step [s]) or "
+                                           "'time_step_fraction' (dt kept at that fraction of "
+                                           "dt_crit)"));
+    if (fixed) {
+        for (const char* key : {"max_time_step_s", "min_time_step_s"})
+            if (cfg.has(key))
+                throw cfg.key_error(key, concat(key, " bounds an automatic step: it needs "
+                                                     "time_step_fraction, not time_step_s"));
+        s.time_step = positive(cfg, "time_step_s");
+        s.time_step_line = cfg.line("time_step_s");
+        return;
+    }
+    AutoTimeStep a;
+    a.fraction = cfg.get<double>("time_step_fraction");
+    if (!(a.fraction > 0.0 && a.fraction <= 1.0))
+        throw cfg.key_error(
+            "time_step_fraction",
+            concat("time_step_fraction (dt / dt_crit) must be in (0, 1], got ", a.fraction));
+    if (cfg.has("max_time_step_s")) a.max_step = positive(cfg, "max_time_step_s");
+    if (cfg.has("min_time_step_s")) a.min_step = positive(cfg, "min_time_step_s");
+    if (a.max_step > 0.0 && a.min_step > a.max_step)
+        throw cfg.key_error("min_time_step_s", concat("min_time_step_s = ", a.min_step,
+                                                      " is above max_time_step_s = ", a.max_step));
+    s.auto_time_step = a;
+    s.time_step_line = cfg.line("time_step_fraction");
+}
+
 } // namespace detail
 
 /// Reads the scene of `cfg` and refuses every key it did not read (cfg.finish()). Relative
@@ -327,8 +365,7 @@ inline Spec read_scene(Config& cfg, const std::filesystem::path& folder = {}) {
     using namespace detail;
     Spec s;
     s.source = cfg.where();
-    s.time_step = positive(cfg, "time_step_s");
-    s.time_step_line = cfg.line("time_step_s");
+    read_time_step(cfg, s);
     const auto g = cfg.get_or("gravity_m_per_s2", std::vector<double>{0.0, 0.0});
     if (g.size() != 2 || !std::isfinite(g[0]) || !std::isfinite(g[1]))
         throw cfg.key_error("gravity_m_per_s2",

@@ -8,8 +8,8 @@
 //   <stage name>.csv  one row per csv interval of the stage and one at its end: time_s, step, the
 //                     box walls' stresses (compression positive) and size, strains against the
 //                     box at the stage's start, the contact (Love-Weber) stress over the box or
-//                     cell, kinetic_energy_J, packing_fraction, contacts; a servo or haversine
-//                     stage adds its target_stress_Pa
+//                     cell, kinetic_energy_J, packing_fraction, contacts, time_step_s,
+//                     dt_over_dt_crit; a servo or haversine stage adds its target_stress_Pa
 //   summary.csv       one row per stage: how it ended and the state then
 //   discs_initial.csv, discs_final.csv   every disc: phase, position, radius, mass, velocity
 //   vtk/scene.pvd     snapshots for ParaView (io/vtk.hpp): the start, each stage's end, and
@@ -21,6 +21,7 @@
 #include <cstddef>
 #include <filesystem>
 #include <functional>
+#include <limits>
 #include <numbers>
 #include <optional>
 #include <ostream>
@@ -95,19 +96,34 @@ inline Assembly build_assembly(const Spec& s) {
     return a;
 }
 
-/// The scene's simulation. The time step is checked against the critical one of a probe first,
-/// so that the refusal names the key and its line; the engine's other refusals (overlapping
-/// listed discs) are prefixed with the file.
+/// The scene's simulation. A fixed time step is checked against the critical one of a probe
+/// first, so that the refusal names the key and its line, as are the automatic step's refusals
+/// (below min_time_step_s, no finite step); the engine's other refusals (overlapping listed
+/// discs) are prefixed with the file.
 inline SceneSimulation make_simulation(const Spec& s, std::ostream* log = &std::clog) {
     using viscodem::detail::concat;
     if (const auto pair = uncovered_pair(s))
         throw input_error(concat(s.source, ": no law for the phase pair (",
                                  phase::name(pair->first), ", ", phase::name(pair->second), ")"));
+    const std::string line = s.time_step_line ? concat(" (line ", *s.time_step_line, ")") : "";
     try {
         const Assembly a = build_assembly(s);
         const auto params = as_tuple(s.laws);
-        Settings settings{
-            .time_step = s.time_step, .gravity = s.gravity, .threads = s.threads, .log = nullptr};
+        Settings settings{.time_step = s.time_step,
+                          .auto_time_step = s.auto_time_step,
+                          .gravity = s.gravity,
+                          .threads = s.threads,
+                          .log = nullptr};
+        if (s.auto_time_step) {
+            settings.log = log;
+            try {
+                return SceneSimulation(a, params, settings);
+            } catch (const input_error& e) {
+                if (!std::string_view(e.what()).starts_with("automatic time step")) throw;
+                throw input_error(concat(s.source, ": time_step_fraction = ",
+                                         s.auto_time_step->fraction, ": ", e.what(), line));
+            }
+        }
         const double dt = s.time_step;
         settings.time_step = 1e-300;
         const double critical = SceneSimulation(a, params, settings).critical_time_step();
@@ -115,8 +131,7 @@ inline SceneSimulation make_simulation(const Spec& s, std::ostream* log = &std::
             throw input_error(
                 concat(s.source, ": time_step_s = ", dt, " s is above the critical time step ",
                        critical, " s of this scene (dt/dt_crit = ", dt / critical,
-                       "): reduce it, soften the contacts or make the discs heavier",
-                       s.time_step_line ? concat(" (line ", *s.time_step_line, ")") : ""));
+                       "): reduce it, soften the contacts or make the discs heavier", line));
         settings.time_step = dt;
         settings.log = log;
         return SceneSimulation(a, params, settings);
@@ -133,6 +148,7 @@ struct StageReport {
     std::size_t steps = 0;
     bool reached = true; ///< the stage's criterion was met (a pour that settled, a servo)
     std::string note;    ///< one line for the log
+    double smallest_dt = 0.0, largest_dt = 0.0; ///< the time steps the stage took [s]
 };
 
 namespace detail {
@@ -193,15 +209,23 @@ inline std::vector<double> state_values(const Measures& m, const Spec& s) {
     return v;
 }
 
-/// The observer of one stage: CSV rows every `every` steps and at the end, VTK snapshots.
+/// The observer of one stage: CSV rows and VTK snapshots at their intervals, and at the end. With
+/// a fixed dt the intervals are whole numbers of steps; with an automatic one they are times (a
+/// row at the first step that reaches each multiple of the interval), and a CSV interval of 0
+/// is every 100 steps.
 template <class Sim>
 class StageRecorder {
 public:
     StageRecorder(const Spec& s, const Stage& st, const std::filesystem::path& file, VtkWriter* vtk,
                   const Sim& sim, std::function<double(double)> target)
         : s_(s), target_(std::move(target)), vtk_(vtk), start_(sim.step_count()),
-          every_(steps(st.csv_interval, s.time_step)),
-          vtk_every_(st.vtk_interval > 0.0 ? steps(st.vtk_interval, s.time_step) : 0) {
+          start_time_(sim.time()), by_time_(s.auto_time_step.has_value()),
+          every_(by_time_ ? 100 : steps(st.csv_interval, s.time_step)),
+          vtk_every_(by_time_ || !(st.vtk_interval > 0.0) ? 0
+                                                          : steps(st.vtk_interval, s.time_step)),
+          csv_interval_(by_time_ ? st.csv_interval : 0.0),
+          vtk_interval_(by_time_ ? st.vtk_interval : 0.0), next_csv_(csv_interval_),
+          next_vtk_(vtk_interval_) {
         std::vector<std::string> c = {"time_s", "step"};
         const auto state = state_columns(s);
         c.insert(c.end(), state.begin(), state.end());
@@ -209,15 +233,17 @@ public:
             c.insert(c.end(), {"strain_vertical", "strain_horizontal"});
             initial_ = box_geometry(sim.assembly().walls);
         }
-        c.push_back("contacts");
+        c.insert(c.end(), {"contacts", "time_step_s", "dt_over_dt_crit"});
         if (target_) c.push_back("target_stress_Pa");
         csv_ = CsvWriter(file.string(), c);
         row(sim);
     }
     void operator()(const Sim& sim) {
         const std::size_t n = sim.step_count() - start_;
-        if (n % every_ == 0) row(sim);
-        if (vtk_ && vtk_every_ && n % vtk_every_ == 0) vtk_->write(sim);
+        if (csv_interval_ > 0.0 ? due(next_csv_, csv_interval_, sim) : n % every_ == 0) row(sim);
+        if (vtk_ && (vtk_interval_ > 0.0 ? due(next_vtk_, vtk_interval_, sim)
+                                         : vtk_every_ && n % vtk_every_ == 0))
+            vtk_->write(sim);
     }
     void end(const Sim& sim) {
         if (sim.step_count() != last_) row(sim);
@@ -228,6 +254,13 @@ private:
     static std::size_t steps(double interval, double dt) {
         return std::max<std::size_t>(1, std::size_t(std::llround(interval / dt)));
     }
+    /// The stage's time has reached `next` (to half a step); moves it past the time now.
+    bool due(double& next, double interval, const Sim& sim) const {
+        const double elapsed = sim.time() - start_time_, half = 0.5 * sim.time_step();
+        if (elapsed < next - half) return false;
+        while (next <= elapsed + half) next += interval;
+        return true;
+    }
     void row(const Sim& sim) {
         const Measures m = measure(sim, s_);
         std::vector<double> v = {sim.time(), double(sim.step_count())};
@@ -237,7 +270,8 @@ private:
             const BoxStrain e = box_strain(initial_, m.box);
             v.insert(v.end(), {e.vertical, e.horizontal});
         }
-        v.push_back(double(m.contacts));
+        v.insert(v.end(),
+                 {double(m.contacts), sim.time_step(), sim.time_step() / sim.critical_time_step()});
         if (target_) v.push_back(target_(sim.time()));
         csv_.row(v);
         last_ = sim.step_count();
@@ -247,7 +281,11 @@ private:
     std::function<double(double)> target_;
     VtkWriter* vtk_;
     CsvWriter csv_;
-    std::size_t start_, every_, vtk_every_, last_ = std::size_t(-1);
+    std::size_t start_;
+    double start_time_;
+    bool by_time_;
+    std::size_t every_, vtk_every_, last_ = std::size_t(-1);
+    double csv_interval_, vtk_interval_, next_csv_, next_vtk_;
     BoxGeometry initial_{};
 };
 
@@ -294,6 +332,32 @@ inline std::size_t steps_for(double duration, double dt) {
     return std::max<std::size_t>(1, std::size_t(std::ceil(duration / dt - 1e-9)));
 }
 
+/// How a stage of `duration` ends on time: with a fixed dt after steps_for(duration, dt) steps;
+/// with an automatic one at the first step that reaches start + duration (to half a step), the
+/// step count unbounded.
+struct StageClock {
+    double end_time;
+    std::size_t most_steps;
+    bool by_time;
+    template <class Sim>
+    bool over(const Sim& sim) const {
+        return by_time && sim.time() >= end_time - 0.5 * sim.time_step();
+    }
+};
+inline StageClock stage_clock(const Spec& s, double start, double duration) {
+    if (s.auto_time_step) return {start + duration, std::numeric_limits<std::size_t>::max(), true};
+    return {start + duration, steps_for(duration, s.time_step), false};
+}
+
+/// Runs a stage that ends on time only (hold, haversine).
+template <class Sim, class... Obs>
+void run_for(Sim& sim, const StageClock& clock, Obs&... obs) {
+    if (clock.by_time)
+        sim.run_until([&](const Sim& m) { return clock.over(m); }, clock.most_steps, obs...);
+    else
+        sim.run(clock.most_steps, obs...);
+}
+
 /// Runs one stage on `sim` (its boundary and damping set here).
 template <class Sim>
 StageReport run_stage(Sim& sim, const Spec& s, const Stage& st, const std::filesystem::path& out,
@@ -308,8 +372,14 @@ StageReport run_stage(Sim& sim, const Spec& s, const Stage& st, const std::files
     sim.boundary().hold();
     const auto [k_wall, c_wall] = wall_contact(sim, s);
     const auto csv = out / (st.name + ".csv");
-    const std::size_t most = steps_for(st.duration, s.time_step);
     const double t0 = sim.time();
+    const StageClock clock = stage_clock(s, t0, st.duration);
+    const std::size_t most = clock.most_steps;
+    r.smallest_dt = r.largest_dt = sim.time_step();
+    const auto track = [&r](const Sim& m) {
+        r.smallest_dt = std::min(r.smallest_dt, m.time_step());
+        r.largest_dt = std::max(r.largest_dt, m.time_step());
+    };
     switch (st.type) {
     case StageType::pour: {
         const double potential = sim.gravitational_potential();
@@ -319,7 +389,9 @@ StageReport run_stage(Sim& sim, const Spec& s, const Stage& st, const std::files
             return drop > 0.0 && m.assembly().kinetic_energy() <= st.kinetic_energy_ratio * drop;
         };
         StageRecorder<Sim> rec(s, st, csv, vtk, sim, nullptr);
-        sim.run_until([&](const Sim& m) { return ++count % 20 == 0 && settled(m); }, most, rec);
+        sim.run_until(
+            [&](const Sim& m) { return (++count % 20 == 0 && settled(m)) || clock.over(m); }, most,
+            rec, track);
         const double drop = potential - sim.gravitational_potential();
         r.reached = settled(sim);
         r.note = concat(r.reached ? "settled" : "not settled by duration_s", ": kinetic energy ",
@@ -337,7 +409,7 @@ StageReport run_stage(Sim& sim, const Spec& s, const Stage& st, const std::files
         const double target = st.stress;
         StageRecorder<Sim> rec(s, st, csv, vtk, sim, [target](double) { return target; });
         ServoDone done{st};
-        sim.run_until(done, most, rec);
+        sim.run_until([&](const Sim& m) { return done(m) || clock.over(m); }, most, rec, track);
         r.reached = done.held >= done.needed;
         std::string stresses;
         const Assembly& a = sim.assembly();
@@ -351,7 +423,7 @@ StageReport run_stage(Sim& sim, const Spec& s, const Stage& st, const std::files
     }
     case StageType::hold: {
         StageRecorder<Sim> rec(s, st, csv, vtk, sim, nullptr);
-        sim.run(most, rec);
+        run_for(sim, clock, rec, track);
         r.note = concat("held ", st.duration, " s");
         break;
     }
@@ -364,7 +436,7 @@ StageReport run_stage(Sim& sim, const Spec& s, const Stage& st, const std::files
         else
             sim.boundary().set(haversine_platens(h, ps));
         StageRecorder<Sim> rec(s, st, csv, vtk, sim, h);
-        sim.run(most, rec);
+        run_for(sim, clock, rec, track);
         r.note = concat(st.cycles, " cycle(s) of ", st.seating_stress, " + ", st.amplitude,
                         " Pa at ", st.frequency, " Hz on the top platen, the sides ",
                         st.confining_stress > 0.0 ? concat("at ", st.confining_stress, " Pa")
@@ -447,7 +519,12 @@ inline std::vector<StageReport> run_scene(const Spec& s, const std::filesystem::
         summary.text_row(row);
         if (print)
             *print << "stage " << k + 1 << " (" << st.name << "): " << r.steps
-                   << " steps to t = " << r.end_time << " s, " << r.note << "\n";
+                   << " steps to t = " << r.end_time << " s, " << r.note
+                   << (s.auto_time_step
+                           ? concat("; dt ", r.smallest_dt, " to ", r.largest_dt,
+                                    " s (time_step_fraction ", s.auto_time_step->fraction, ")")
+                           : std::string())
+                   << "\n";
         reports.push_back(r);
         if (!r.reached && st.type == StageType::servo) {
             detail::write_discs(sim, out / "discs_final.csv");

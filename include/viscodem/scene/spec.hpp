@@ -13,6 +13,7 @@
 
 #include "viscodem/boundary/platen.hpp"
 #include "viscodem/core/assembly.hpp"
+#include "viscodem/core/auto_time_step.hpp"
 #include "viscodem/core/error.hpp"
 #include "viscodem/core/vec2.hpp"
 #include "viscodem/io/vtk.hpp"
@@ -43,7 +44,7 @@ struct Stage {
     std::string name;          ///< the stem of its CSV file
     double duration = 0.0;     ///< [s]: the longest a pour or servo may take; a hold's length
     double local_damping = 0.; ///< PFC local damping alpha of the bodies in [0, 1)
-    double csv_interval = 0.0; ///< [s] between CSV rows
+    double csv_interval = 0.0; ///< [s] between CSV rows; 0: every 100 steps
     double vtk_interval = 0.0; ///< [s] between VTK snapshots; 0: the stage's end only
     // pour: done when the kinetic energy is below this fraction of the potential energy the
     // stage has released (or at `duration`).
@@ -80,14 +81,18 @@ struct Output {
 };
 
 struct Spec {
-    std::string source = "scene";              ///< the config's name, for messages
-    bool periodic = false;                     ///< a periodic cell (no walls) rather than a box
-    double width = 0.0;                        ///< [m], of the box's inside or the cell
-    double height = 0.0;                       ///< [m]
-    double thickness = 1.0;                    ///< out-of-plane t [m]
-    double time_step = 0.0;                    ///< [s]
-    std::optional<std::size_t> time_step_line; ///< where it was given, for the critical-step check
-    Vec2 gravity{};                            ///< [m/s^2]
+    std::string source = "scene"; ///< the config's name, for messages
+    bool periodic = false;        ///< a periodic cell (no walls) rather than a box
+    double width = 0.0;           ///< [m], of the box's inside or the cell
+    double height = 0.0;          ///< [m]
+    double thickness = 1.0;       ///< out-of-plane t [m]
+    double time_step = 0.0;       ///< [s], fixed; 0 with auto_time_step
+    /// dt kept at a fraction of dt_crit (time_step_fraction, max_time_step_s, min_time_step_s);
+    /// empty: time_step is fixed.
+    std::optional<AutoTimeStep> auto_time_step;
+    /// Where time_step_s or time_step_fraction was given, for the messages about the step.
+    std::optional<std::size_t> time_step_line;
+    Vec2 gravity{}; ///< [m/s^2]
     int threads = 1;
     std::uint64_t seed = 1;    ///< sieve-curve draws and lattice places
     double lattice_gap = 0.05; ///< sample/lattice.hpp
