@@ -33,3 +33,10 @@ target_link_libraries(scale_inputs PRIVATE viscodem::viscodem viscodem_warnings 
 if(VISCODEM_BENCHMARK_NATIVE AND VISCODEM_HAS_MARCH_NATIVE)
   target_compile_options(scale_inputs PRIVATE -march=native)
 endif()
+
+# Fixed against automatic time step on a pour (docs/performance.md, "Automatic time step").
+add_executable(pour_time_step pour_time_step.cpp)
+target_link_libraries(pour_time_step PRIVATE viscodem::viscodem viscodem_warnings CLI11::CLI11)
+if(VISCODEM_BENCHMARK_NATIVE AND VISCODEM_HAS_MARCH_NATIVE)
+  target_compile_options(pour_time_step PRIVATE -march=native)
+endif()
