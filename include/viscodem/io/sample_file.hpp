@@ -18,8 +18,9 @@
 //   Simulation<Laws, Leapfrog, Haversine> next(s.assembly, params, s.settings, {}, haversine);
 //   restore(next, s);  // next.step() is now the saved run's next step, bit for bit
 //
-// Bit-identical continuation needs the same laws (rule order and parameters), time step, skin
-// and thread count. Law parameters are not stored: they are given again.
+// Bit-identical continuation needs the same laws (rule order and parameters), time step (or the
+// same automatic time step settings: the file carries the step in force), skin and thread count.
+// Law parameters are not stored: they are given again.
 #include <algorithm>
 #include <bit>
 #include <cerrno>
