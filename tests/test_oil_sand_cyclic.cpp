@@ -195,7 +195,14 @@ TEST_CASE("failed_checks passes a steady lattice case and names each check a cas
     c = ok;
     c.summary.work.mean = 1.5 * c.summary.work.mean; // the sample gives up energy per cycle
     CHECK(first(c).find("loop work and contact dissipation per cycle") != std::string::npos);
-    CHECK(loop_dissipation_mismatch(ok) < 0.01); // steady: they agree
+    CHECK(loop_dissipation_mismatch(ok) < 0.01);      // steady: they agree
+    CHECK(std::fabs(drift_work_fraction(ok)) < 0.05); // and its loops close
+    c = ok;
+    // A ratcheting sample: nine tenths of the work go into the strain the cycles leave behind.
+    c.summary.work.mean = 10.0 * c.summary.loop_area.mean;
+    CHECK(drift_work_fraction(c) == doctest::Approx(0.9).epsilon(1e-12));
+    CHECK(first(c).find("90 % of the loop work is the stress's work on the strain each cycle "
+                        "leaves behind") != std::string::npos);
     c = ok;
     c.summary.lsq.phase_deg = -3.0;
     c.summary.peak_phase_deg.mean = -3.0;

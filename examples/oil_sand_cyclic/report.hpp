@@ -478,6 +478,7 @@ inline std::vector<std::string> checks_columns() {
             "strain_fit_residual",
             "peak_phase_bound_deg",
             "loop_dissipation_mismatch",
+            "drift_work_fraction",
             "failed_checks",
             "steps",
             "wall_s",
@@ -540,6 +541,7 @@ inline void render_case_csv(const CaseRow& r, int rank, CaseRecord& out) {
                                                strain_fit_residual(s),
                                                oilsand::peak_phase_shift_bound_deg(s),
                                                oilsand::loop_dissipation_mismatch(c),
+                                               oilsand::drift_work_fraction(c),
                                                double(failed_checks(c).size()),
                                                double(c.steps),
                                                c.wall_seconds,
@@ -899,7 +901,9 @@ inline void write_report(const std::string& path, const Study& study, const Stud
     o << "\nChecks: inertia ratio < 0.05 (quasi-static), energy error < 0.02, strain fit "
          "residual < 0.2 (a steady sinusoidal response), strain second harmonic < 3 % of the "
          "fundamental (the linear range), loop work and contact dissipation per cycle within "
-         "10 % (a steady cyclic state), 0 < phi_lsq < 90 deg, and the peak phase within the "
+         "10 % (a steady cyclic state: a sample that still compacts stores part of its work, and "
+         "checks.csv's drift_work_fraction is the share of the loop work that went into the "
+         "strain the cycles leave behind), 0 < phi_lsq < 90 deg, and the peak phase within the "
          "bound that the strain's harmonics allow (+ 0.5 deg) of phi_lsq; a case that fails one "
          "is reported, not a material property.\n";
     o << "\n## Results\n\n"

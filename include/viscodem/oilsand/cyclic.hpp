@@ -617,11 +617,21 @@ inline double mean_dissipated_per_cycle(const CyclicCase& c) {
 /// Loop work against contact dissipation per measured cycle: |W - D| / D of their means over
 /// the cycles after skip (infinite without dissipation). They differ by the energy the sample
 /// stores or releases per cycle: 0 in a steady cyclic state, large while grains rearrange and
-/// give up energy stored in consolidation.
+/// give up energy stored in consolidation, or while the sample compacts under the mean stress
+/// and part of that work charges springs (drift_work_fraction says how much of W that is).
 inline double loop_dissipation_mismatch(const CyclicCase& c) {
     const double d = mean_dissipated_per_cycle(c);
     if (!(d > 0.0)) return std::numeric_limits<double>::infinity();
     return std::fabs(c.summary.work.mean - d) / d;
+}
+
+/// The share of the loop work per measured cycle that is the work of the stress on the strain
+/// the cycle leaves behind (W minus the detrended loop's area, over W; NaN without work): near
+/// 0 for a closed loop, near 1 for a sample that compacts (ratchets) from cycle to cycle.
+inline double drift_work_fraction(const CyclicCase& c) {
+    const double w = c.summary.work.mean;
+    if (!(w != 0.0)) return std::numeric_limits<double>::quiet_NaN();
+    return (w - c.summary.loop_area.mean) / w;
 }
 
 /// What a case must meet for its |E*| and phi to be a quasi-static, linear material response.
@@ -635,8 +645,9 @@ struct CaseCheckLimits {
     double energy_balance_error = 0.02;
     double strain_fit_residual = 0.2;
     double strain_second_harmonic = 0.03;
-    /// loop_dissipation_mismatch: the default run stays within 3.1 %; two crops not at rest at
-    /// 10 degC, with thin loops and clean sinusoidal strains, were 19-88 % off.
+    /// loop_dissipation_mismatch: a sample at rest closes its loops on its dissipation (the
+    /// default crop did within 3.1 % while its bitumen flowed away into overlaps); a sample that
+    /// still compacts does not (docs/oil-sand.md, "Why the loop work fails").
     double loop_dissipation_mismatch = 0.1;
 };
 
@@ -665,7 +676,10 @@ inline std::vector<std::string> failed_checks(const CyclicCase& c, const CaseChe
         f.push_back(
             detail::concat("loop work and contact dissipation per cycle ", 100.0 * mismatch,
                            " % apart (>= ", 100.0 * l.loop_dissipation_mismatch,
-                           " %): the sample stores or releases energy from cycle to cycle"));
+                           " %): the sample stores or releases energy from cycle to cycle (",
+                           100.0 * drift_work_fraction(c),
+                           " % of the loop work is the stress's work on the strain each cycle "
+                           "leaves behind)"));
     const double phi = c.summary.lsq.phase_deg;
     if (!(phi > 0.0 && phi < 90.0))
         f.push_back(detail::concat("lsq phase angle ", phi, " deg outside (0, 90)"));
