@@ -110,6 +110,41 @@ TEST_CASE("an undamped platen on a spring oscillates at omega = sqrt(K / m_p)") 
     CHECK(min_x == rel_approx(-0.5 * delta).epsilon(0.01));
 }
 
+TEST_CASE("a fixed-mass platen above its critical step 2 sqrt(m_p / K_c) stops the run") {
+    // One degree of freedom (the disc is kinematic): leapfrog is stable for omega dt < 2. Just
+    // below, a platen released 1 % off its equilibrium swings boundedly, by the discrete
+    // oscillator's amplitude 1 / sqrt(1 - (omega dt / 2)^2) = 7.09 x that offset (which also
+    // shows the first step waits for the first force evaluation: a kick with the load
+    // unopposed would throw it off by (omega dt)^2 = 3.9 equilibrium overlaps); just above,
+    // the run stops at its first step with contacts, naming the platen, before a value grows.
+    const double r = 1e-3, L = 2e-3, k = 1e7, dt = 1e-6;
+    const double F = sigma0 * L, delta = F / k;
+    const auto run = [&](double omega_dt, std::size_t steps) {
+        const double m = k * dt * dt / (omega_dt * omega_dt);
+        Simulation<Linear, Leapfrog, StressPlatens> sim(
+            disc_under_platen(r, r - 0.99 * delta, L), {Linear::Params{.normal_stiffness = k}},
+            {.time_step = dt, .log = nullptr}, {},
+            StressPlatens(sigma0, {.mass = m, .walls = {0}, .keep_box_closed = false}));
+        double swing = 0.0;
+        sim.run(steps, [&](const auto& s) {
+            swing = std::max(swing, std::fabs(r - delta - s.assembly().walls[0].a.y));
+        });
+        return swing;
+    };
+    CHECK(run(1.98, 5000) == rel_approx(0.01 * delta / std::sqrt(1.0 - 0.99 * 0.99)).epsilon(0.01));
+    try {
+        run(2.02, 5000);
+        FAIL("a platen above its critical step ran on");
+    } catch (const run_stopped_error& e) {
+        CHECK(e.step() == 1);
+        CHECK(e.subject() == "platen on wall 0");
+        CHECK(e.quantity() == "dt^2 K_c / m_p");
+        CHECK(e.value() == rel_approx(2.02 * 2.02).epsilon(1e-12));
+        CHECK(std::string(e.what()).find("above its critical step 2 sqrt(m_p / K_c)") !=
+              std::string::npos);
+    }
+}
+
 TEST_CASE("platens consolidate a linear sample to the target (0.5 %), no overshoot > 5 %") {
     const double dt = 5e-6; // as test_servo.cpp
     const Linear::Params quartz{.normal_stiffness = 1e7,
@@ -237,9 +272,10 @@ TEST_CASE("bad platen settings are refused with named errors") {
 }
 
 TEST_CASE("triaxial platens: the top cycles, the sides hold the confining stress") {
-    // An empty box (no contacts): each platen accelerates under its own target alone, so one
-    // step gives v = dt sigma L t / m along its normal, with the top's haversine (at t = 0 its
-    // seating stress) and the sides' confining stress.
+    // An empty box (no contacts): each platen accelerates under its own target alone. The first
+    // step waits for the engine's first force evaluation (a fresh wall carries no force); the
+    // second gives v = dt sigma L t / m along its normal, with the top's haversine at t = dt and
+    // the sides' confining stress.
     std::vector<Wall> walls;
     {
         Assembly a;
@@ -248,11 +284,13 @@ TEST_CASE("triaxial platens: the top cycles, the sides hold the confining stress
     }
     const BoxWalls box{};
     const double dt = 1e-3, m = 2.0;
-    StressPlatens p = triaxial_platens({.seating_stress = 3e3, .amplitude = 1e3, .frequency = 1.0},
-                                       5e3, {.mass = m, .box = box, .keep_box_closed = false});
+    const HaversineStress top{.seating_stress = 3e3, .amplitude = 1e3, .frequency = 1.0};
+    StressPlatens p = triaxial_platens(top, 5e3, {.mass = m, .box = box, .keep_box_closed = false});
     p(walls, StepInfo{0.0, dt, 1.0, 0});
+    for (const Wall& w : walls) CHECK(w.velocity == Vec2{});
+    p(walls, StepInfo{dt, dt, 1.0, 1});
     CHECK(dot(walls[box.top].velocity, walls[box.top].normal()) ==
-          doctest::Approx(dt * 3e3 * 2.0 / m));
+          doctest::Approx(dt * top(dt) * 2.0 / m));
     CHECK(dot(walls[box.left].velocity, walls[box.left].normal()) ==
           doctest::Approx(dt * 5e3 * 1.0 / m));
     CHECK(dot(walls[box.right].velocity, walls[box.right].normal()) ==

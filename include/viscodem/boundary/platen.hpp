@@ -21,10 +21,12 @@
 // and biases the phase angle).
 //
 // Mass (PlatenSettings::mass = 0: automatic): an explicit platen on contacts of summed stiffness
-// K_c is stable for dt < 2 sqrt(m_p / K_c), i.e. m_p > (2 dt)^2 K_c / 4 = dt^2 K_c; a contact
-// dashpot c in parallel adds the explicit-damping limit c dt / m_p < 2 per contact. The automatic
-// mass takes 4x margin on both, m_p = 4 dt N (k dt + c) (N = max(contacts now, min_contacts),
-// k = contact_stiffness, c = contact_dashpot, and at least (2 dt)^2 K_c with the measured K_c).
+// K_c is stable on its own for dt < 2 sqrt(m_p / K_c), i.e. m_p > dt^2 K_c / 4 (the pebbles it
+// pushes lower that limit); a contact dashpot c in parallel adds the explicit-damping limit
+// c dt / m_p < 2 per contact. The automatic mass takes a wide margin on both,
+// m_p = 4 dt N (k dt + c) (N = max(contacts now, min_contacts), k = contact_stiffness,
+// c = contact_dashpot, and at least 4 dt^2 K_c with the measured K_c). A fixed mass below the
+// limit stops the run (run_stopped_error) at the step its contacts' stiffness crosses it.
 // It only grows, keeping the momentum (so a jump never adds energy). With the engine's step
 // dt = s sqrt(m / k) (s the safety factor, m a pebble mass, k the wall contact stiffness) this
 // is m_p = 4 s^2 N_c m: at s = 0.3 about a third of the mass of the row of N_c pebbles that
@@ -137,6 +139,8 @@ public:
 
     void operator()(std::vector<Wall>& walls, const StepInfo& info) {
         if (!checked_) check(walls, info);
+        const bool fresh = !started_;
+        started_ = true;
         const double common = per_wall_.empty() ? stress_(info.time) : 0.0;
         for (std::size_t k = 0; k < walls.size(); ++k)
             if (!controlled_[k]) walls[k].velocity = {};
@@ -156,6 +160,28 @@ public:
                     v *= mass_[k] / m; // momentum kept
                     mass_[k] = m;
                 }
+            }
+            // A platen above its own critical step rings up without bound within a few steps.
+            const double dt2_k = info.dt * info.dt * w.contact_stiffness;
+            if (dt2_k > 0.0 && !(dt2_k < 4.0 * mass_[k]))
+                throw run_stopped_error(
+                    info.step, info.time, detail::concat("platen on wall ", s_.walls[k]),
+                    "dt^2 K_c / m_p", dt2_k / mass_[k],
+                    detail::concat(
+                        "the platen of ", mass_[k], " kg on contacts of ", w.contact_stiffness,
+                        " N/m is above its critical step 2 "
+                        "sqrt(m_p / K_c) = ",
+                        2.0 * std::sqrt(mass_[k] / w.contact_stiffness), " s (dt = ", info.dt,
+                        " s): give a heavier platen, 0 for the automatic "
+                        "mass, or a smaller time step"));
+            // Kick with the force at the walls' position now. A platen's first step comes before
+            // the engine's first force evaluation: a wall that carries no force yet would get the
+            // whole load unopposed (a jump of dt^2 sigma L t / m_p, a quarter of the final
+            // overlap with the automatic mass), so its first kick waits, as the bodies' first
+            // drift does. Walls handed over with their forces (a saved sample) kick at once.
+            if (fresh && w.force == Vec2{}) {
+                w.velocity = v * n;
+                continue;
             }
             double f = sigma * w.length() * info.thickness + dot(w.force, n);
             if (s_.damping > 0.0 && v != 0.0) f -= s_.damping * std::fabs(f) * (v > 0.0 ? 1 : -1);
@@ -198,6 +224,7 @@ public:
                 if (!(std::isfinite(m) && m >= 0.0))
                     throw input_error(detail::concat("platen state holds a mass of ", m, " kg"));
             checked_ = false; // the walls are checked again at the next step; the masses stay
+            started_ = true;  // and the walls carry their forces
         }
     }
 
@@ -229,6 +256,7 @@ private:
     std::vector<double> mass_;
     std::vector<bool> controlled_;
     bool checked_ = false;
+    bool started_ = false; ///< a step was taken (or the state restored)
 };
 
 static_assert(SelfIntegratingBoundary<StressPlatens>);
