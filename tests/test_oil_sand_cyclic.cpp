@@ -193,13 +193,16 @@ TEST_CASE("failed_checks passes a steady lattice case and names each check a cas
     CHECK(first(c).find("not in the linear range (strain second harmonic 5 % of the "
                         "fundamental, >= 3 %): lower amplitude_stress_Pa") != std::string::npos);
     c = ok;
-    c.summary.work.mean = 1.5 * c.summary.work.mean; // the sample gives up energy per cycle
+    for (double& w : c.wall_work_per_cycle) w *= 1.5; // the sample gives up energy per cycle
     CHECK(first(c).find("loop work and contact dissipation per cycle") != std::string::npos);
-    CHECK(loop_dissipation_mismatch(ok) < 0.01);      // steady: they agree
-    CHECK(std::fabs(drift_work_fraction(ok)) < 0.05); // and its loops close
+    CHECK(loop_dissipation_mismatch(ok) < 0.01); // steady: they agree
+    // It creeps under the mean stress like a Maxwell fluid (half of its loop work is that
+    // creep), and dissipates that work: a creep passes, storing part of it would not.
+    CHECK(drift_work_fraction(ok) == doctest::Approx(0.49).epsilon(0.1));
     c = ok;
     // A ratcheting sample: nine tenths of the work go into the strain the cycles leave behind.
     c.summary.work.mean = 10.0 * c.summary.loop_area.mean;
+    for (double& w : c.wall_work_per_cycle) w *= 1.5; // and stores part of that work
     CHECK(drift_work_fraction(c) == doctest::Approx(0.9).epsilon(1e-12));
     CHECK(first(c).find("90 % of the loop work is the stress's work on the strain each cycle "
                         "leaves behind") != std::string::npos);

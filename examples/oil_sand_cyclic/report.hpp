@@ -504,6 +504,7 @@ inline std::vector<std::string> cycles_columns() {
             "loop_area_J_per_m3",
             "loop_area_detrended_J_per_m3",
             "dissipated_energy_J_per_m3",
+            "wall_work_J_per_m3",
             "strain_increment",
             "mean_strain"};
 }
@@ -555,10 +556,10 @@ inline void render_case_csv(const CaseRow& r, int rank, CaseRecord& out) {
     out.cycles.clear();
     for (const auto& y : s.cycles)
         out.cycles += internal::csv_line(
-            r.sample,
-            {r.temperature, c.frequency, double(y.index), y.peak.modulus_detrended, y.peak.modulus,
-             y.peak.phase_deg, y.lsq.modulus, y.lsq.phase_deg, y.work, y.loop_area,
-             c.dissipated_per_cycle[y.index], y.strain_increment, y.mean_strain});
+            r.sample, {r.temperature, c.frequency, double(y.index), y.peak.modulus_detrended,
+                       y.peak.modulus, y.peak.phase_deg, y.lsq.modulus, y.lsq.phase_deg, y.work,
+                       y.loop_area, c.dissipated_per_cycle[y.index], c.wall_work_per_cycle[y.index],
+                       y.strain_increment, y.mean_strain});
 }
 
 /// summary.csv, checks.csv, moduli_by_contact.csv and cycles.csv of the cases, in case order.
@@ -900,7 +901,9 @@ inline void write_report(const std::string& path, const Study& study, const Stud
     for (const CaseRecord& r : results.cases) o << r.report_checks;
     o << "\nChecks: inertia ratio < 0.05 (quasi-static), energy error < 0.02, strain fit "
          "residual < 0.2 (a steady sinusoidal response), strain second harmonic < 3 % of the "
-         "fundamental (the linear range), loop work and contact dissipation per cycle within "
+         "fundamental (the linear range), the walls' work (the loop work, and the side platens' "
+         "with "
+         "servo side walls) and contact dissipation per cycle within "
          "10 % (a steady cyclic state: a sample that still compacts stores part of its work, and "
          "checks.csv's drift_work_fraction is the share of the loop work that went into the "
          "strain the cycles leave behind), 0 < phi_lsq < 90 deg, and the peak phase within the "

@@ -126,6 +126,10 @@ struct CyclicCase {
     dynamic::Summary summary;                 ///< |E*|, phi per cycle and over cycles skip..N-1
     std::vector<double> time, stress, strain; ///< the sampled history
     std::vector<double> dissipated_per_cycle; ///< contact dissipation / volume [J/m^3]
+    /// Work of every wall per cycle / volume [J/m^3], from the ledger: the loop work of the
+    /// axial platen plus, with servo side walls, the side platens' work (negative where the
+    /// sample pushes them out).
+    std::vector<double> wall_work_per_cycle;
     /// The complex modulus split by contact law, E' + i E'' [Pa]: each law's Love-Weber
     /// vertical stress (measure/stress.hpp), fitted over the measured cycles as the platen
     /// stress is, over the platen strain's fundamental. They add up to the contacts' modulus
@@ -162,7 +166,7 @@ struct CyclicProgress {
     std::size_t step_in_sample = 0;           ///< its steps done
     std::size_t steps = 0;                    ///< steps of the intervals completed
     std::vector<double> time, stress, strain; ///< the samples so far
-    std::vector<double> dissipation_at_sample, rule_stress_time;
+    std::vector<double> dissipation_at_sample, wall_work_at_sample, rule_stress_time;
     std::array<std::vector<double>, rule::count> rule_stress;
     // The interval under way: sums of the steps since the last sample.
     double stress_sum = 0.0, strain_sum = 0.0, force_sum = 0.0;
@@ -179,6 +183,7 @@ struct CyclicProgress {
         ar("stress", stress);
         ar("strain", strain);
         ar("dissipation_at_sample", dissipation_at_sample);
+        ar("wall_work_at_sample", wall_work_at_sample);
         ar("rule_stress_time", rule_stress_time);
         for (std::size_t r = 0; r < rule::count; ++r)
             ar(std::string("rule_stress.") + rule::keys[r], rule_stress[r]);
@@ -497,6 +502,7 @@ inline CyclicCase run_cyclic_case(const SampleData& prepared, const LawParameter
         g.stress.push_back(s);
         g.strain.push_back(e);
         g.dissipation_at_sample.push_back(sim.energy_ledger().contact_dissipation - d_start);
+        g.wall_work_at_sample.push_back(platen_work() - w_start);
         g.rule_stress_time.push_back(sim.time() - t0);
         const auto by_rule =
             contact_stress_by_rule(sim, box_geometry(sim.assembly().walls, walls).area());
@@ -553,10 +559,14 @@ inline CyclicCase run_cyclic_case(const SampleData& prepared, const LawParameter
         out.mass_scaling_max = std::max(out.mass_scaling_max, sim.assembly().body_mass[b] / m0[b]);
     }
     out.mass_scaling_final = final_mass / mass;
-    for (std::size_t c = 0; c < o.cycles; ++c)
-        out.dissipated_per_cycle.push_back((dissipation_at_sample[(c + 1) * o.samples_per_cycle] -
-                                            dissipation_at_sample[c * o.samples_per_cycle]) /
-                                           out.volume);
+    const auto per_cycle = [&](const std::vector<double>& at_sample, std::size_t c) {
+        return (at_sample[(c + 1) * o.samples_per_cycle] - at_sample[c * o.samples_per_cycle]) /
+               out.volume;
+    };
+    for (std::size_t c = 0; c < o.cycles; ++c) {
+        out.dissipated_per_cycle.push_back(per_cycle(dissipation_at_sample, c));
+        out.wall_work_per_cycle.push_back(per_cycle(g.wall_work_at_sample, c));
+    }
     out.summary = dynamic::analyse(out.time, out.stress, out.strain,
                                    {.frequency = o.frequency,
                                     .start_time = 0.0,
@@ -603,26 +613,39 @@ inline double peak_phase_shift_bound_deg(const dynamic::Summary& s) {
     return peak_phase_shift_bound_deg(strain_fit_residual(s));
 }
 
-/// Contact dissipation per unit volume and cycle, mean over the cycles after skip [J/m^3] (NaN
-/// when there are none: no measurement, not a dissipation of 0).
-inline double mean_dissipated_per_cycle(const CyclicCase& c) {
-    const auto& d = c.dissipated_per_cycle;
-    const std::size_t skip = c.summary.skip;
+namespace internal {
+inline double mean_after_skip(const std::vector<double>& d, std::size_t skip) {
     if (d.size() <= skip) return std::numeric_limits<double>::quiet_NaN();
     double sum = 0.0;
     for (std::size_t k = skip; k < d.size(); ++k) sum += d[k];
     return sum / double(d.size() - skip);
 }
+} // namespace internal
 
-/// Loop work against contact dissipation per measured cycle: |W - D| / D of their means over
-/// the cycles after skip (infinite without dissipation). They differ by the energy the sample
-/// stores or releases per cycle: 0 in a steady cyclic state, large while grains rearrange and
-/// give up energy stored in consolidation, or while the sample compacts under the mean stress
-/// and part of that work charges springs (drift_work_fraction says how much of W that is).
+/// Contact dissipation per unit volume and cycle, mean over the cycles after skip [J/m^3] (NaN
+/// when there are none: no measurement, not a dissipation of 0).
+inline double mean_dissipated_per_cycle(const CyclicCase& c) {
+    return internal::mean_after_skip(c.dissipated_per_cycle, c.summary.skip);
+}
+
+/// The walls' work per unit volume and cycle, mean over the cycles after skip [J/m^3] (NaN
+/// when there are none): the energy put in per cycle, side platens included.
+inline double mean_wall_work_per_cycle(const CyclicCase& c) {
+    return internal::mean_after_skip(c.wall_work_per_cycle, c.summary.skip);
+}
+
+/// The walls' work against contact dissipation per measured cycle: |W - D| / D of their means
+/// over the cycles after skip (infinite without dissipation). W is the axial platen's loop work
+/// and, with servo side walls, the side platens' work too (without it a sample that flows
+/// sideways would look as if it stored the work it does on them). They differ by the energy the
+/// sample stores or releases per cycle: 0 in a steady cyclic state, large while grains
+/// rearrange and give up energy stored in consolidation, or while the sample compacts under the
+/// mean stress and part of that work charges springs (drift_work_fraction says how much of the
+/// loop work that is).
 inline double loop_dissipation_mismatch(const CyclicCase& c) {
     const double d = mean_dissipated_per_cycle(c);
     if (!(d > 0.0)) return std::numeric_limits<double>::infinity();
-    return std::fabs(c.summary.work.mean - d) / d;
+    return std::fabs(mean_wall_work_per_cycle(c) - d) / d;
 }
 
 /// The share of the loop work per measured cycle that is the work of the stress on the strain
