@@ -410,6 +410,28 @@ TEST_CASE("legitimate runs keep their energy books and never trip the guard") {
         CHECK(sim.run_guard().energy_checks() > 19000);
         CHECK(sim.run_guard().largest_energy_ratio() < 0.01);
     }
+    SUBCASE("a disc bouncing without loss on another under gravity (leapfrog)") {
+        // The books open at the first step, when the pair holds no energy; at the top of each
+        // bounce the net work of gravity since then is back near 0. The turnover counts that
+        // work both ways (it was once the net, nearly 0 there, against which the leapfrog's
+        // whole-step energy swing tripped the check at 9.5 x its tolerance).
+        Assembly a;
+        const double r = 1e-3;
+        a.add_box_walls({-0.01, 0.0}, {0.01, 0.02});
+        a.add_disc({.center = {0.0, r}, .radius = r, .density = 400.0});
+        a.add_disc({.center = {0.0, 3.0 * r + 2e-3}, .radius = r, .density = 400.0});
+        const Linear::Params p{.normal_stiffness = 1e3};
+        Simulation<Linear> probe(a, {p}, {.time_step = 1e-9, .log = nullptr});
+        Simulation<Linear> sim(a, {p},
+                               {.time_step = 0.3 * probe.critical_time_step(),
+                                .gravity = {0.0, -9.81},
+                                .log = nullptr,
+                                .guard = {.interval = 1}});
+        CHECK(stopped([&] { sim.run(std::size_t(0.4 / sim.time_step())); }).step == -1);
+        MESSAGE("bounce: largest share of energy beyond what came in ",
+                sim.run_guard().largest_energy_ratio());
+        CHECK(sim.run_guard().largest_energy_ratio() < 0.01);
+    }
     SUBCASE("400 discs collide in a periodic box without damping (velocity Verlet)") {
         Assembly a;
         a.domain = Domain::periodic({0.0, 0.0}, {0.1, 0.1});

@@ -119,14 +119,6 @@ void add_bouncing_pair(Assembly& a, double x, double r) {
     a.add_disc({.center = {x, 3.0 * r + 2e-3}, .radius = r, .density = 400.0});
 }
 
-/// Without the run guard's energy check: its books open at the first step, when the pair holds
-/// almost no energy, and at the top of a bounce the turnover it compares with (the net work of
-/// gravity since then) is nearly 0, so the leapfrog's whole-step energy swing of 1e-3 trips it,
-/// at a fixed step as well (measured: 9.5 times its tolerance at 0.3 of dt_crit).
-RunGuardSettings no_energy_check() {
-    return {.energy_tolerance = std::numeric_limits<double>::infinity()};
-}
-
 } // namespace
 
 TEST_CASE("automatic dt: fraction x dt_crit across the rebuilds of a pour; the ledger closes") {
@@ -179,7 +171,7 @@ TEST_CASE("automatic dt: a free flight stays exact while dt changes (half steps 
                  .gravity = {0.0, -g},
                  .threads = 1,
                  .log = nullptr,
-                 .guard = no_energy_check()},
+                 .guard = {.interval = 1}},
                 integrator);
         const double h0 = sim.time_step();
         double worst = 0.0, last = h0;
@@ -234,7 +226,7 @@ TEST_CASE("automatic dt: an oscillator stays second order while others change dt
                                 .gravity = {0.0, -g},
                                 .threads = 1,
                                 .log = nullptr,
-                                .guard = no_energy_check()});
+                                .guard = {.interval = 1}});
         // v(dt/2) of a start at rest, so that the start adds no first-order error.
         sim.assembly().body_velocity[0].y = -w * w * amp * 0.5 * sim.time_step();
         double worst = 0.0, last = sim.time_step();

@@ -19,7 +19,8 @@
 //                E - E0 <= W_walls + W_gravity + W_kinematic - R (+ what laws book as put in),
 //              (R removed by mass rescaling; dissipation is not credited, see check_energy); the
 //              run stops when the left side exceeds the right by more than energy_tolerance
-//              times the energy turnover E0 + |W_walls| + |W_gravity| + |W_kinematic| + |R|.
+//              times the energy turnover E0 + W_walls + W_gravity + W_kinematic + |R|, each
+//              work summed as |work| check by check (a fall and the climb back both count).
 // The books are opened at the end of the first step after construction, the start of a run, a
 // restore, a change of masses or walls through the Simulation, or new overlap budgets; and again
 // whenever a check finds masses (not rescaled by the engine) or parameters changed. A program
@@ -321,6 +322,7 @@ private:
         lost0_ = l.contact_dissipation + l.damping_dissipation;
         rescaled0_ = l.mass_rescaling;
         gravity_work_ = kinematic_work_ = 0.0;
+        gravity_gross_ = kinematic_gross_ = walls_gross_ = walls_last_ = 0.0;
         if (sim.settings().gravity != Vec2{}) position_ = a.body_position;
     }
 
@@ -343,6 +345,7 @@ private:
             kinematic_torque_[k] = t;
         }
         kinematic_work_ += w;
+        kinematic_gross_ += std::fabs(w);
     }
 
     /// Kinetic energy of the dynamic bodies at the instant of the positions. Leapfrog keeps
@@ -383,10 +386,13 @@ private:
                 position_[b] = a.body_position[b];
             }
             gravity_work_ += w;
+            gravity_gross_ += std::fabs(w);
         }
         const auto& l = sim.energy_ledger();
         const double kinetic = kinetic_energy(sim), stored = sim.stored_energy();
         const double walls = l.wall_work - wall_work0_;
+        walls_gross_ += std::fabs(walls - walls_last_);
+        walls_last_ = walls;
         const double lost = l.contact_dissipation + l.damping_dissipation - lost0_;
         const double rescaled = l.mass_rescaling - rescaled0_;
         // Dissipation is not credited: the explicit step lags a dashpot by half a step, so a law
@@ -397,9 +403,10 @@ private:
         const double came_in =
             gravity_work_ + walls + kinematic_work_ - rescaled - std::fmin(lost, 0.0);
         const double excess = kinetic + stored - energy0_ - came_in;
-        const double turnover = energy0_ + std::fabs(gravity_work_) + std::fabs(walls) +
-                                std::fabs(kinematic_work_) + std::fabs(rescaled) +
-                                std::fmax(-lost, 0.0);
+        // The work counted both ways, check by check: a body that falls and climbs back has
+        // turned over what it fell, though the net work since the books opened is near 0 then.
+        const double turnover = energy0_ + gravity_gross_ + walls_gross_ + kinematic_gross_ +
+                                std::fabs(rescaled) + std::fmax(-lost, 0.0);
         ++energy_checks_;
         if (turnover > 0.0) largest_ratio_ = std::fmax(largest_ratio_, excess / turnover);
         if (!(excess > s_.energy_tolerance * turnover)) return;
@@ -685,6 +692,8 @@ private:
     std::vector<Vec2> position_; ///< at the last check, for gravity's work
     double energy0_ = 0.0, wall_work0_ = 0.0, lost0_ = 0.0, rescaled0_ = 0.0;
     double gravity_work_ = 0.0, kinematic_work_ = 0.0;
+    /// Sums of |work| per check (gravity, walls) or per step (kinematic bodies) [J].
+    double gravity_gross_ = 0.0, kinematic_gross_ = 0.0, walls_gross_ = 0.0, walls_last_ = 0.0;
     /// Of the masses and parameters at the last check; 0 before it, so that the first check
     /// compares dt with every body's critical step once (restart_books() leaves them alone).
     std::uint64_t mass_print_ = 0, params_print_ = 0;
